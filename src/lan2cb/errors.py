@@ -1,0 +1,47 @@
+"""Every error lan2cb raises on purpose, in one place (as Gymnasium's ``error.py``).
+
+A *user* mistake (a bad file, an impossible request) is a :class:`Lan2cbError`; the CLI prints it as
+one clear line per problem and exits with status 2, never with a traceback.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+
+class Lan2cbError(Exception):
+    """Base class of all errors lan2cb raises deliberately."""
+
+
+@dataclass(frozen=True)
+class Problem:
+    """One problem in an input: where (file and field path) and why."""
+
+    path: str
+    reason: str
+    file: str = ""
+
+    def __str__(self) -> str:
+        where = f"{self.file}: " if self.file else ""
+        field = f"{self.path}: " if self.path else ""
+        return f"{where}{field}{self.reason}"
+
+
+class ValidationError(Lan2cbError):
+    """An input file or object failed validation; ``problems`` lists every problem found."""
+
+    def __init__(self, problems: list[Problem]) -> None:
+        self.problems = list(problems)
+        super().__init__("\n".join(str(p) for p in self.problems))
+
+    def with_file(self, file: str) -> ValidationError:
+        """The same problems, each naming ``file``."""
+        return ValidationError([Problem(p.path, p.reason, file) for p in self.problems])
+
+
+class NoPathError(Lan2cbError):
+    """No collision-free path exists between two points (motion planning)."""
+
+
+class AllocationError(Lan2cbError):
+    """Goal allocation was asked something impossible (bad shapes, NaN positions)."""
