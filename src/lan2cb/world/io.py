@@ -81,7 +81,9 @@ def world_from_data(data: Any, prefix: str = "") -> World:
     problems = check_world(world)
     if problems:
         if prefix:
-            problems = [Problem(f"{prefix}.{p.path}" if p.path else prefix, p.reason) for p in problems]
+            problems = [
+                Problem(f"{prefix}.{p.path}" if p.path else prefix, p.reason) for p in problems
+            ]
         raise ValidationError(problems)
     return world
 

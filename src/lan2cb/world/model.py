@@ -124,9 +124,7 @@ class Shaped(StrictModel):
             return [(cx + r * math.cos(a), cy + r * math.sin(a)) for a in angles]
         ring = self.geometry.exterior
         step = ring.length / n
-        return [
-            (float(p.x), float(p.y)) for p in (ring.interpolate(i * step) for i in range(n))
-        ]
+        return [(float(p.x), float(p.y)) for p in (ring.interpolate(i * step) for i in range(n))]
 
     @property
     def bounds(self) -> tuple[float, float, float, float]:
@@ -231,7 +229,9 @@ class WorldObject(StrictModel):
         if self.kind == "target" and self.motion is None:
             raise ValueError("a target needs 'motion' (a path or a velocity)")
         if self.kind != "target" and self.motion is not None:
-            raise ValueError(f"only targets move on their own; a {self.kind} object has no 'motion'")
+            raise ValueError(
+                f"only targets move on their own; a {self.kind} object has no 'motion'"
+            )
         return self
 
 

@@ -1,0 +1,79 @@
+"""The knowledge base: the behavior library's own signatures and docstrings, rendered as the text the
+LLM reads. Generated from the code, so the library and its description cannot drift apart."""
+
+from __future__ import annotations
+
+import importlib
+import inspect
+from types import ModuleType
+
+SUBLIBRARIES: tuple[tuple[str, str], ...] = (
+    ("goals", "Goal generation: where robots should be"),
+    ("alloc", "Goal allocation: which robot takes which goal"),
+    ("motion", "Motion generation: feasible paths and waypoints"),
+    ("commands", "Commands: what execute() returns for each robot"),
+)
+"""(module name under ``lan2cb.behaviors``, title) of each part shown to the LLM, in order."""
+
+
+def public_members(module: ModuleType) -> list[tuple[str, object]]:
+    """The functions and classes a module offers: its ``__all__``, else its own public definitions."""
+    names = getattr(module, "__all__", None)
+    if names is None:
+        names = [
+            n
+            for n, obj in vars(module).items()
+            if not n.startswith("_")
+            and (inspect.isfunction(obj) or inspect.isclass(obj))
+            and getattr(obj, "__module__", None) == module.__name__
+        ]
+    return [(n, getattr(module, n)) for n in sorted(names)]
+
+
+def _signature(obj: object) -> str:
+    try:
+        return str(inspect.signature(obj))  # type: ignore[arg-type]
+    except (TypeError, ValueError):
+        return "(...)"
+
+
+def _doc(obj: object) -> str:
+    return inspect.cleandoc(inspect.getdoc(obj) or "(undocumented)")
+
+
+def _indent(text: str, prefix: str = "    ") -> str:
+    return "\n".join(prefix + line if line else line for line in text.splitlines())
+
+
+def render_member(prefix: str, name: str, obj: object) -> str:
+    """One entry: ``prefix.name(signature)`` and the indented docstring; classes list methods."""
+    lines = [f"{prefix}.{name}{_signature(obj)}", _indent(_doc(obj))]
+    if inspect.isclass(obj):
+        for mname, meth in sorted(vars(obj).items()):
+            if mname.startswith("_") or not inspect.isfunction(meth):
+                continue
+            lines.append(f"  {name}.{mname}{_signature(meth)}")
+            lines.append(_indent(_doc(meth), "      "))
+    return "\n".join(lines)
+
+
+def knowledge_base() -> str:
+    """The meta behavior library as text for the LLM: every public function with its signature and
+    docstring, grouped by sub-library, and what the safety shield does to commands."""
+    parts = [
+        "# Meta behavior library (`lib`)",
+        "Generated code calls these as lib.goals.*, lib.alloc.*, lib.motion.*, lib.commands.*."
+        " Positions are (x, y) tuples in metres, speeds in m/s, angles in radians.",
+    ]
+    for modname, title in SUBLIBRARIES:
+        module = importlib.import_module(f"lan2cb.behaviors.{modname}")
+        parts.append(f"\n## lib.{modname}: {title}")
+        if module.__doc__:
+            parts.append(inspect.cleandoc(module.__doc__))
+        for name, obj in public_members(module):
+            parts.append("")
+            parts.append(render_member(f"lib.{modname}", name, obj))
+    shield = importlib.import_module("lan2cb.behaviors.shield")
+    parts.append("\n## The safety shield (not callable: it filters every command)")
+    parts.append(inspect.cleandoc(shield.__doc__ or ""))
+    return "\n".join(parts) + "\n"

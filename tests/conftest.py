@@ -1,0 +1,37 @@
+"""Shared fixtures: small worlds built from plain data."""
+
+from __future__ import annotations
+
+import copy
+from typing import Any
+
+import pytest
+
+from lan2cb.world import World, world_from_data
+
+BASE_WORLD: dict[str, Any] = {
+    "arena": {"xmin": 0, "xmax": 10, "ymin": 0, "ymax": 8},
+    "robots": [
+        {"id": 0, "position": [1, 1]},
+        {"id": 1, "position": [2, 1]},
+        {"id": 2, "position": [3, 1]},
+    ],
+    "objects": [{"id": 0, "kind": "herdable", "position": [5, 5]}],
+    "regions": [
+        {"id": 0, "name": "pen", "circle": {"center": [8, 6], "radius": 1}},
+        {"id": 1, "name": "lake", "forbidden": True, "polygon": [[4, 2], [6, 2], [6, 3], [4, 3]]},
+    ],
+    "obstacles": [{"id": 0, "circle": {"center": [7, 2], "radius": 0.5}}],
+}
+
+
+@pytest.fixture
+def world_data() -> dict[str, Any]:
+    """A fresh, valid world as plain data (mutate it freely)."""
+    return copy.deepcopy(BASE_WORLD)
+
+
+@pytest.fixture
+def world(world_data: dict[str, Any]) -> World:
+    """A small valid world: 3 robots, a pen, a forbidden lake, one obstacle."""
+    return world_from_data(world_data)
