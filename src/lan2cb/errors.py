@@ -45,3 +45,22 @@ class NoPathError(Lan2cbError):
 
 class AllocationError(Lan2cbError):
     """Goal allocation was asked something impossible (bad shapes, NaN positions)."""
+
+
+class CommandError(Lan2cbError, ValueError):
+    """A velocity command has the wrong shape or type (also a ``ValueError``)."""
+
+
+class UnknownIdError(Lan2cbError, KeyError):
+    """No robot, object or region has the requested id (also a ``KeyError``)."""
+
+    def __str__(self) -> str:
+        return str(self.args[0]) if self.args else ""
+
+
+class CoverageDisabledError(Lan2cbError, RuntimeError):
+    """Coverage was asked of a simulator built with ``coverage=False``."""
+
+
+class SimulatorSetupError(Lan2cbError, ValueError):
+    """The simulator was built with an invalid option (e.g. ``record_every < 1``)."""

@@ -1,0 +1,326 @@
+"""Reading behavior trees: from LLM text, from plain data and from ``bt.json`` files.
+
+Every failure is a :class:`~lan2cb.errors.ValidationError` whose problems name the field path from
+the root node (``children[1].children[0].action_type``) or, for broken JSON, the line and column in
+the text with a short excerpt. Bad input never produces a traceback.
+"""
+
+from __future__ import annotations
+
+import difflib
+import json
+import re
+from pathlib import Path
+from typing import Any
+
+import pydantic
+
+from ..errors import Problem, ValidationError
+from ..world.io import problems_from_pydantic
+from .checks import check_structure
+from .model import Node
+
+MAX_DEPTH = 40
+"""Deepest nesting of nodes accepted (the root is depth 1)."""
+
+WRAPPER_KEYS: tuple[str, ...] = ("behavior_tree", "root", "tree")
+"""Keys of a one-key wrapper object around the root node, as LLMs often write."""
+
+__all__ = [
+    "MAX_DEPTH",
+    "WRAPPER_KEYS",
+    "load_tree",
+    "parse_tree",
+    "save_tree",
+    "tree_from_data",
+]
+
+_FENCE = re.compile(r"```[ \t]*([A-Za-z0-9_-]*)[ \t]*\r?\n(.*?)(?:```|\Z)", re.DOTALL)
+_FIELDS = tuple(Node.model_fields)
+
+
+def _line_col(text: str, pos: int) -> tuple[int, int]:
+    """1-based (line, column) of offset ``pos`` in ``text``."""
+    line = text.count("\n", 0, pos) + 1
+    col = pos - (text.rfind("\n", 0, pos) + 1) + 1
+    return line, col
+
+
+def _excerpt(text: str, pos: int, width: int = 24) -> str:
+    """A short one-line piece of ``text`` around ``pos``."""
+    piece = text[max(0, pos - width) : pos + width]
+    return " ".join(piece.split())
+
+
+def _balanced_end(text: str, start: int, stop: int) -> int | None:
+    """Offset just past the bracket closing the one at ``start`` (searching up to ``stop``).
+
+    Brackets inside JSON strings (with backslash escapes) are ignored. None if it is never closed.
+    """
+    opener = text[start]
+    closer = "}" if opener == "{" else "]"
+    depth = 0
+    in_string = False
+    escaped = False
+    for i in range(start, stop):
+        ch = text[i]
+        if in_string:
+            if escaped:
+                escaped = False
+            elif ch == "\\":
+                escaped = True
+            elif ch == '"':
+                in_string = False
+        elif ch == '"':
+            in_string = True
+        elif ch == opener:
+            depth += 1
+        elif ch == closer:
+            depth -= 1
+            if depth == 0:
+                return i + 1
+    return None
+
+
+def _json_error(text: str, offset: int, err: json.JSONDecodeError) -> Problem:
+    line, col = _line_col(text, offset + err.pos)
+    near = _excerpt(text, offset + err.pos)
+    return Problem(f"line {line}, column {col}", f"invalid JSON: {err.msg}, near {near!r}")
+
+
+def _spans(text: str, opener: str, lo: int, hi: int) -> list[tuple[int, int | None]]:
+    """Top-level ``opener`` spans of ``text[lo:hi]`` as (start, end); end None if never closed."""
+    spans: list[tuple[int, int | None]] = []
+    i = text.find(opener, lo, hi)
+    while i != -1:
+        end = _balanced_end(text, i, hi)
+        spans.append((i, end))
+        if end is None:
+            break
+        i = text.find(opener, end, hi)
+    return spans
+
+
+def _not_in_array(text: str, lo: int, pos: int) -> Problem | None:
+    """A problem if the object at ``pos`` is an element of a JSON array that starts before it."""
+    for s, e in _spans(text, "[", lo, pos):
+        if e is not None:
+            continue
+        end = _balanced_end(text, s, len(text))
+        try:
+            value = json.loads(text[s:end]) if end is not None else None
+        except (json.JSONDecodeError, RecursionError):
+            value = None
+        if isinstance(value, list):
+            return Problem("", "expected one JSON object (the root node), got a JSON array")
+    return None
+
+
+def _tree_like(value: dict[str, Any]) -> bool:
+    """True for an object that looks like a node or a one-key wrapper around one."""
+    return "node_type" in value or (len(value) == 1 and next(iter(value)) in WRAPPER_KEYS)
+
+
+def _first_object(text: str, lo: int, hi: int) -> dict[str, Any] | Problem | None:
+    """The first top-level object in ``text[lo:hi]`` that parses as JSON and looks like a tree
+    (else the first that parses at all).
+
+    If none parses, the problem of the largest candidate (most likely the intended tree); None when
+    there is no ``{`` at all. Line and column numbers are relative to the whole ``text``.
+    """
+    best: tuple[int, Problem] | None = None
+    first: tuple[dict[str, Any], int] | None = None
+    for s, e in _spans(text, "{", lo, hi):
+        if e is None:
+            line, col = _line_col(text, s)
+            reason = "the JSON object opened here is never closed (is the response truncated?)"
+            problem, size = Problem(f"line {line}, column {col}", reason), hi - s
+        else:
+            try:
+                value = json.loads(text[s:e])
+            except json.JSONDecodeError as err:
+                problem, size = _json_error(text, s, err), e - s
+            except RecursionError:
+                problem, size = Problem("", "the JSON is nested too deeply"), e - s
+            else:
+                if isinstance(value, dict):
+                    if _tree_like(value):
+                        return _not_in_array(text, lo, s) or value
+                    first = first or (value, s)
+                continue
+        if best is None or size > best[0]:
+            best = (size, problem)
+    if first is not None:
+        return _not_in_array(text, lo, first[1]) or first[0]
+    return None if best is None else best[1]
+
+
+def _extract_object(text: str) -> dict[str, Any]:
+    """The root object of an LLM response (see :func:`parse_tree`)."""
+    fences = list(_FENCE.finditer(text))
+    fences.sort(key=lambda m: m.group(1).lower() != "json")
+    regions = [(m.start(2), m.end(2)) for m in fences] + [(0, len(text))]
+    for lo, hi in regions:
+        found = _first_object(text, lo, hi)
+        if isinstance(found, dict):
+            return found
+        if isinstance(found, Problem):
+            raise ValidationError([found])
+    raise ValidationError([Problem("", "no JSON object found in the response")])
+
+
+def _depth(data: Any) -> int:
+    """Nesting depth of nodes in plain data (1 for a node without children)."""
+    best = 0
+    stack: list[tuple[Any, int]] = [(data, 1)]
+    while stack:
+        node, d = stack.pop()
+        best = max(best, d)
+        if best > MAX_DEPTH:
+            return best
+        if isinstance(node, dict) and isinstance(node.get("children"), list):
+            stack.extend((c, d + 1) for c in node["children"])
+    return best
+
+
+def _with_hints(problems: list[Problem]) -> list[Problem]:
+    """Add "did you mean ..." to unknown-field problems whose name is close to a node field."""
+    out = []
+    for p in problems:
+        if p.reason == "unknown field":
+            name = re.split(r"[.\]]", p.path)[-1]
+            close = difflib.get_close_matches(name, _FIELDS, n=1, cutoff=0.6)
+            if close:
+                p = Problem(p.path, f"unknown field (did you mean {close[0]!r}?)", p.file)
+        out.append(p)
+    return out
+
+
+def tree_from_data(data: Any) -> Node:
+    """Validate plain data (parsed JSON) into a behavior tree.
+
+    A one-key wrapper ``{"behavior_tree": {...}}`` (or ``"root"``, ``"tree"``) around the root node
+    is removed first. Checks the node fields, the structure and unique ``idx`` values; checks
+    against a world are :func:`~lan2cb.bt.checks.check_tree`.
+
+    Args:
+        data: the root node as a dict (JSON-like values).
+
+    Returns:
+        The root :class:`Node`.
+
+    Raises:
+        ValidationError: one problem per error, each naming the field path from the root node
+            (a duplicate idx names the node: ``node 3 (task 'b')``).
+
+    Example:
+        tree = tree_from_data(json.loads(Path("plan/bt.json").read_text()))
+    """
+    if isinstance(data, dict) and "node_type" not in data and len(data) == 1:
+        (key, inner), *_ = data.items()
+        if key in WRAPPER_KEYS and isinstance(inner, dict):
+            data = inner
+    if not isinstance(data, dict):
+        kind = "an array" if isinstance(data, list) else type(data).__name__
+        raise ValidationError([Problem("", f"expected a JSON object (the root node), got {kind}")])
+    if "node_type" not in data and "idx" not in data:
+        keys = ", ".join(repr(k) for k in list(data)[:6]) or "(none)"
+        raise ValidationError(
+            [
+                Problem(
+                    "",
+                    "expected the root node (an object with 'idx', 'node_type', 'task_name', ...) "
+                    f'or {{"behavior_tree": {{...}}}}; got an object with keys {keys}',
+                )
+            ]
+        )
+    depth = _depth(data)
+    if depth > MAX_DEPTH:
+        raise ValidationError(
+            [Problem("", f"the tree is nested more than {MAX_DEPTH} levels deep")]
+        )
+    try:
+        tree = Node.model_validate(data)
+    except pydantic.ValidationError as err:
+        raise ValidationError(_with_hints(problems_from_pydantic(err))) from None
+    problems = check_structure(tree)
+    if problems:
+        raise ValidationError(problems)
+    return tree
+
+
+def parse_tree(text: str) -> Node:
+    """Parse a behavior tree from an LLM response.
+
+    Accepts a bare JSON object, one inside a ```json fenced block, or one with prose around it: the
+    first top-level JSON object that parses is used (braces inside JSON strings are handled). A
+    one-key ``{"behavior_tree": {...}}`` / ``{"root": {...}}`` wrapper is removed.
+
+    Args:
+        text: the response text.
+
+    Returns:
+        The validated root :class:`Node`.
+
+    Raises:
+        ValidationError: no object, invalid JSON (line and column in ``text`` with an excerpt), or
+            invalid fields (field path from the root node and the reason).
+
+    Example:
+        tree = parse_tree(response.text)
+    """
+    if not isinstance(text, str):
+        raise ValidationError([Problem("", f"expected text, got {type(text).__name__}")])
+    return tree_from_data(_extract_object(text))
+
+
+def load_tree(path: str | Path) -> Node:
+    """Load and validate a behavior tree from a JSON file such as ``plan/bt.json``.
+
+    Args:
+        path: the file path.
+
+    Returns:
+        The validated root :class:`Node`.
+
+    Raises:
+        ValidationError: every problem, each naming the file.
+
+    Example:
+        tree = load_tree(run_dir / "plan" / "bt.json")
+    """
+    p = Path(path)
+    try:
+        text = p.read_text(encoding="utf-8")
+    except FileNotFoundError:
+        raise ValidationError([Problem("", "file not found", str(p))]) from None
+    except (IsADirectoryError, PermissionError, UnicodeDecodeError) as exc:
+        raise ValidationError([Problem("", f"cannot read: {exc}", str(p))]) from None
+    try:
+        try:
+            data = json.loads(text)
+        except json.JSONDecodeError as err:
+            raise ValidationError([_json_error(text, 0, err)]) from None
+        except RecursionError:
+            raise ValidationError([Problem("", "the JSON is nested too deeply")]) from None
+        return tree_from_data(data)
+    except ValidationError as err:
+        raise err.with_file(str(p)) from None
+
+
+def save_tree(tree: Node, path: str | Path) -> None:
+    """Write ``tree`` as indented JSON; :func:`load_tree` reads it back to an equal tree.
+
+    Args:
+        tree: the root node.
+        path: the file path (parent folders are created).
+
+    Returns:
+        None.
+
+    Example:
+        save_tree(tree, run_dir / "plan" / "bt.json")
+    """
+    p = Path(path)
+    p.parent.mkdir(parents=True, exist_ok=True)
+    p.write_text(tree.to_json(indent=2) + "\n", encoding="utf-8")
