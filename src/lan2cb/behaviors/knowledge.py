@@ -30,11 +30,28 @@ def public_members(module: ModuleType) -> list[tuple[str, object]]:
     return [(n, getattr(module, n)) for n in sorted(names)]
 
 
+class _Annotation(str):
+    """A string annotation that prints without quotes (``x: float``, not ``x: 'float'``)."""
+
+    def __repr__(self) -> str:
+        return str(self)
+
+
 def _signature(obj: object) -> str:
     try:
-        return str(inspect.signature(obj))  # type: ignore[arg-type]
+        sig = inspect.signature(obj)  # type: ignore[arg-type]
     except (TypeError, ValueError):
         return "(...)"
+
+    def plain(ann: object) -> object:
+        return _Annotation(ann) if isinstance(ann, str) else ann
+
+    params = [
+        p.replace(annotation=plain(p.annotation))
+        for p in sig.parameters.values()
+        if p.name != "self"
+    ]
+    return str(sig.replace(parameters=params, return_annotation=plain(sig.return_annotation)))
 
 
 def _doc(obj: object) -> str:
