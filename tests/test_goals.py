@@ -31,7 +31,9 @@ def test_circle_and_polygon_formations() -> None:
     pts = np.array(goals.circle_formation((1, 2), radius=2, n=6, phase=0.3))
     assert np.allclose(np.hypot(*(pts - (1, 2)).T), 2)
     assert math.atan2(pts[0, 1] - 2, pts[0, 0] - 1) == pytest.approx(0.3)
-    square = np.array(goals.polygon_formation((0, 0), radius=math.sqrt(2), sides=4, n=8, rotation=math.pi / 4))
+    square = np.array(
+        goals.polygon_formation((0, 0), radius=math.sqrt(2), sides=4, n=8, rotation=math.pi / 4)
+    )
     # corners at (+-1, +-1), edge midpoints in between: every point on the square's boundary
     assert np.allclose(np.max(np.abs(square), axis=1), 1.0)
     assert square[0] == pytest.approx((1, 1))
@@ -67,7 +69,10 @@ def test_surround_circle_and_polygon(world: World) -> None:
     assert all(lake.distance(p) == pytest.approx(0.3, abs=1e-3) for p in pts)
 
 
-@pytest.mark.parametrize(("side", "axis", "value"), [("left", 0, 3.5), ("east", 0, 6.5), ("top", 1, 3.5), ("south", 1, 1.5)])
+@pytest.mark.parametrize(
+    ("side", "axis", "value"),
+    [("left", 0, 3.5), ("east", 0, 6.5), ("top", 1, 3.5), ("south", 1, 1.5)],
+)
 def test_block_side(world: World, side: str, axis: int, value: float) -> None:
     pts = np.array(goals.block_side(world.region(1), side, n=3, standoff=0.5))
     assert np.allclose(pts[:, axis], value)
@@ -81,7 +86,9 @@ def test_block_side_rejects_unknown_side(world: World) -> None:
 
 
 def test_follow_targets_behind_and_offsets() -> None:
-    pts = goals.follow_targets([(5, 5)], robots_per_target=1, standoff=1.0, target_velocities=[(1, 0)])
+    pts = goals.follow_targets(
+        [(5, 5)], robots_per_target=1, standoff=1.0, target_velocities=[(1, 0)]
+    )
     assert pts[0] == pytest.approx((4, 5))
     pts = goals.follow_targets([(5, 5), (1, 1)], offsets=[(0, 1), (1, 0)])
     assert pts == [(5, 6), (2, 1)]
