@@ -155,5 +155,100 @@ def demo(
     raise typer.Exit(EXIT_OK if outcome.success else EXIT_FAILED)
 
 
+def _progress(console: Console) -> Progress:
+    return Progress(
+        TextColumn("{task.description}"),
+        BarColumn(),
+        TextColumn("{task.completed:.1f}/{task.total:.0f} s simulated"),
+        TimeElapsedColumn(),
+        console=console,
+        transient=True,
+    )
+
+
+def _default_out(name: str) -> Path:
+    from datetime import datetime
+
+    return Path("runs") / f"{name}-{datetime.now().strftime('%Y%m%d-%H%M%S')}"
+
+
+@app.command()
+def run(
+    mission: Annotated[Path, typer.Argument(help="A plan folder (mission.yaml + plan/).")],
+    out: Annotated[
+        Path | None, typer.Option(help="Run folder (default: runs/<id>-<time>).")
+    ] = None,
+    seed: Annotated[int | None, typer.Option(help="Simulator seed (default: the world's).")] = None,
+    gif: Annotated[bool, typer.Option("--gif/--no-gif", help="Draw replay.gif.")] = True,
+    max_time: Annotated[
+        float | None, typer.Option(help="Simulated seconds (default: the mission's limit).")
+    ] = None,
+    condition_every: Annotated[
+        int, typer.Option(help="Evaluate trigger and finish units every N ticks.")
+    ] = 1,
+) -> None:
+    """Run a mission's plan on the simulator and write a run folder."""
+    from .mission import load_mission, mission_path
+    from .runtime.runfolder import run_plan_folder
+
+    console = _out()
+    try:
+        meta = load_mission(mission_path(mission if mission.is_dir() else mission.parent))
+        target = out or _default_out(meta.id)
+        limit = max_time or meta.limits.max_time
+        console.print(f"running the hand-written plan of {meta.id!r} (no LLM)", markup=False)
+        with _progress(console) as progress:
+            task = progress.add_task("running", total=limit)
+            outcome, record = run_plan_folder(
+                mission,
+                target,
+                seed=seed,
+                gif=gif,
+                max_time=max_time,
+                condition_every=condition_every,
+                on_tick=lambda t: progress.update(task, completed=t),
+            )
+    except Lan2cbError as exc:
+        raise fail_bad_input(exc) from None
+    _report(console, record, target)
+    raise typer.Exit(EXIT_OK if outcome.mission_finished else EXIT_FAILED)
+
+
+def _report(console: Console, record: dict, target: Path) -> None:
+    verdict = (
+        "mission finished" if record["mission_finished"] else f"stopped: {record['stop_reason']}"
+    )
+    console.print(
+        f"{verdict} after {record['sim_time_s']:.1f} s simulated ({record['ticks']} ticks, "
+        f"{record['wall_s']:.1f} s wall); faults {record['faults']}, replans {record['replans']}",
+        markup=False,
+    )
+    console.print(f"run folder: {target}", markup=False)
+
+
+@app.command()
+def replay(
+    run_dir: Annotated[Path, typer.Argument(help="A run folder written by 'lan2cb run'.")],
+    out: Annotated[Path | None, typer.Option(help="Where to write the replay run.")] = None,
+    gif: Annotated[bool, typer.Option("--gif/--no-gif", help="Draw replay.gif.")] = False,
+) -> None:
+    """Re-run a recorded run without any LLM and check it reproduces the same trajectory."""
+    from .runtime.runfolder import replay as replay_run
+
+    console = _out()
+    try:
+        report = replay_run(run_dir, out, gif=gif)
+    except Lan2cbError as exc:
+        raise fail_bad_input(exc) from None
+    if report.identical:
+        console.print(f"replay identical to the recording ({report.ticks} frames)", markup=False)
+    else:
+        console.print(
+            f"replay differs from the recording from frame {report.first_difference}", markup=False
+        )
+    _report(console, report.record, out or run_dir / "replay")
+    raise typer.Exit(EXIT_OK if report.identical else EXIT_FAILED)
+
+
 if __name__ == "__main__":
     app()

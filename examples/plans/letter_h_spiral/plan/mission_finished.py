@@ -1,0 +1,16 @@
+def mission_finished(state, memory):
+    """The spiral is done: robot 0 passed its checkpoints in order and is at the outer end."""
+    cx, cy = 2.5, 5.0
+    checkpoints = []
+    for k in range(0, 91, 10):
+        a = 2 * math.pi * 3 * k / 90
+        r = 1.5 * k / 90
+        checkpoints.append((cx + r * math.cos(a), cy + r * math.sin(a)))
+    reached = memory.get("reached", 0)
+    x, y = state.robot(0).position
+    if reached < len(checkpoints):
+        px, py = checkpoints[reached]
+        if math.hypot(x - px, y - py) < 0.12:
+            reached += 1
+    memory["reached"] = reached
+    return reached == len(checkpoints)

@@ -1,0 +1,82 @@
+"""Missions: a natural-language description, its world and its limits (DESIGN section 2)."""
+
+from __future__ import annotations
+
+from pathlib import Path
+from typing import Any, Literal
+
+import pydantic
+from pydantic import Field
+
+from .errors import Problem, ValidationError
+from .world.io import problems_from_pydantic, read_yaml, world_from_data
+from .world.model import StrictModel, World
+
+
+class Limits(StrictModel):
+    """Run limits: simulated time and, for LLM runs, calls."""
+
+    max_time: float = Field(default=120.0, gt=0, allow_inf_nan=False)
+    """Simulated seconds before the run stops."""
+    max_llm_calls: int | None = Field(default=None, ge=1)
+
+
+class MissionMeta(StrictModel):
+    """A mission without its world: id, category (A basic, B advanced code, C advanced), text, limits."""
+
+    id: str
+    category: Literal["A", "B", "C"] | None = None
+    description: str = ""
+    limits: Limits = Field(default_factory=Limits)
+
+
+class Mission(MissionMeta):
+    """A mission: its description, its world and its limits."""
+
+    world: World
+
+
+def mission_from_data(data: Any, base: Path | None = None) -> Mission:
+    """Validate plain data into a :class:`Mission`; ``world`` may be inline or a path (relative to
+    ``base``). Raises :class:`ValidationError` with every problem."""
+    if not isinstance(data, dict):
+        raise ValidationError(
+            [Problem("", "expected a mapping with 'id', 'description' and 'world'")]
+        )
+    data = dict(data)
+    world_data = data.get("world")
+    if isinstance(world_data, str):
+        path = (base or Path(".")) / world_data
+        data["world"] = read_yaml(path)
+    problems: list[Problem] = []
+    world: World | None = None
+    if "world" not in data:
+        problems.append(Problem("world", "required field is missing"))
+    else:
+        try:
+            world = world_from_data(data.pop("world"), prefix="world")
+        except ValidationError as err:
+            problems += err.problems
+    try:
+        meta = MissionMeta.model_validate(data)
+    except pydantic.ValidationError as err:
+        problems += problems_from_pydantic(err)
+    if problems or world is None:
+        raise ValidationError(problems)
+    return Mission(**dict(meta), world=world)
+
+
+def mission_path(path: str | Path) -> Path:
+    """The mission.yaml of a mission folder, or the file itself."""
+    p = Path(path)
+    return p / "mission.yaml" if p.is_dir() else p
+
+
+def load_mission(path: str | Path) -> Mission:
+    """Load a mission folder or mission.yaml; errors name the file, the field and the reason."""
+    p = mission_path(path)
+    data = read_yaml(p)
+    try:
+        return mission_from_data(data, base=p.parent)
+    except ValidationError as err:
+        raise err.with_file(str(p)) from None

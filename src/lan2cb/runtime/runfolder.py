@@ -1,0 +1,260 @@
+"""Running a plan into a run folder (DESIGN section 6) and replaying a recorded run.
+
+A run folder holds ``mission.yaml`` (the mission with its world inline, so the folder is
+self-contained), ``session.jsonl``, ``plan/`` (the latest tree and every deployed unit),
+``trajectory.npz``, ``result.json`` and ``replay.gif``.
+"""
+
+from __future__ import annotations
+
+import json
+from collections import defaultdict, deque
+from collections.abc import Callable
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+import yaml
+
+from ..bt import Node, tree_from_data
+from ..errors import Problem, ValidationError
+from ..mission import Mission, load_mission, mission_path
+from ..sim import Trajectory
+from ..viz.animation import save_gif
+from ..world.io import world_to_data
+from .executive import Executive, Replanner, RunOutcome, UnitSource
+from .plan import Plan, Unit, load_plan
+from .session import SessionLog, read_session
+
+
+class FixtureReplanner:
+    """Serves hand-written replans: ``plan/replans/<idx>/`` replaces the plan when action <idx>'s
+    trigger fires."""
+
+    def __init__(self, folder: Path) -> None:
+        self.folder = folder
+
+    def replan(self, tree: Node, node: Node, state: dict[str, Any]) -> Plan | None:
+        path = self.folder / str(node.idx)
+        return load_plan(path, complete=False) if path.is_dir() else None
+
+
+def mission_to_data(mission: Mission) -> dict[str, Any]:
+    """The mission as plain data with its world inline."""
+    data = mission.model_dump(mode="json", exclude={"world"}, exclude_none=True)
+    data["world"] = world_to_data(mission.world)
+    return data
+
+
+def result_record(mission: Mission, outcome: RunOutcome, **extra: Any) -> dict[str, Any]:
+    """The ``result.json`` of a run (DESIGN section 6 plus the executive's counts)."""
+    record: dict[str, Any] = {
+        "mission": mission.id,
+        "model": None,
+        "template": None,
+        "success": None,
+        "mission_finished": outcome.mission_finished,
+        "stop_reason": outcome.stop_reason,
+        "sim_time_s": round(outcome.sim_time, 6),
+        "ticks": outcome.ticks,
+        "wall_s": round(outcome.wall_s, 3),
+        "llm": {
+            "calls": 0,
+            "input_tokens": 0,
+            "output_tokens": 0,
+            "cost_usd": 0.0,
+            "errors": 0,
+            "repairs": 0,
+        },
+        "faults": outcome.faults,
+        "gate_failures": outcome.gate_failures,
+        "replans": outcome.replans,
+        "shield": outcome.shield,
+        "final_statuses": {str(n.idx): n.status for n in outcome.tree.iter_nodes()},
+    }
+    record.update(extra)
+    return record
+
+
+@dataclass
+class RunFiles:
+    """Where a run folder's files are."""
+
+    root: Path
+
+    @property
+    def session(self) -> Path:
+        return self.root / "session.jsonl"
+
+    @property
+    def result(self) -> Path:
+        return self.root / "result.json"
+
+    @property
+    def trajectory(self) -> Path:
+        return self.root / "trajectory.npz"
+
+    @property
+    def gif(self) -> Path:
+        return self.root / "replay.gif"
+
+    @property
+    def mission(self) -> Path:
+        return self.root / "mission.yaml"
+
+    @property
+    def plan(self) -> Path:
+        return self.root / "plan"
+
+
+def execute(
+    mission: Mission,
+    plan: Plan,
+    out: Path,
+    *,
+    units: UnitSource | None = None,
+    replanner: Replanner | None = None,
+    seed: int | None = None,
+    gif: bool = True,
+    condition_every: int = 1,
+    max_time: float | None = None,
+    on_tick: Callable[[float], None] | None = None,
+    extra: dict[str, Any] | None = None,
+) -> tuple[RunOutcome, dict[str, Any]]:
+    """Run ``plan`` for ``mission`` and write the run folder ``out``; returns the outcome and the
+    result record. The session log is written as the run goes, so a killed run leaves it readable."""
+    files = RunFiles(out)
+    out.mkdir(parents=True, exist_ok=True)
+    files.session.unlink(missing_ok=True)
+    files.mission.write_text(
+        yaml.safe_dump(mission_to_data(mission), sort_keys=False), encoding="utf-8"
+    )
+    with SessionLog(files.session) as log:
+        log.write("config", seed=seed, condition_every=condition_every, max_time=max_time)
+        executive = Executive(
+            mission, plan, log, units=units, replanner=replanner, seed=seed,
+            condition_every=condition_every, on_tick=on_tick,
+        )  # fmt: skip
+        outcome = executive.run(max_time=max_time)
+    final = Plan(outcome.tree, {u.unit_id: u for u in outcome.deployed.values()})
+    final.save(files.plan)
+    traj = executive.sim.trajectory
+    traj.save(files.trajectory)
+    record = result_record(mission, outcome, seed=executive.sim.seed, **(extra or {}))
+    files.result.write_text(json.dumps(record, indent=2) + "\n", encoding="utf-8")
+    if gif:
+        save_gif(mission.world, traj.times, traj.robots, traj.objects, files.gif, outcome.timeline,
+                 title=mission.id)  # fmt: skip
+    return outcome, record
+
+
+def run_plan_folder(
+    folder: str | Path, out: Path, **options: Any
+) -> tuple[RunOutcome, dict[str, Any]]:
+    """Run a hand-written plan folder (``mission.yaml`` + ``plan/``) into the run folder ``out``."""
+    root = Path(folder)
+    if root.is_file():
+        root = root.parent
+    mission = load_mission(mission_path(root))
+    plan_dir = root / "plan"
+    if not plan_dir.is_dir():
+        raise ValidationError([Problem("", "no plan/ folder next to mission.yaml", str(root))])
+    plan = load_plan(plan_dir)
+    replans = plan_dir / "replans"
+    replanner = FixtureReplanner(replans) if replans.is_dir() else None
+    return execute(mission, plan, out, replanner=replanner, **options)
+
+
+class RecordedUnits:
+    """Serves the units a recorded run deployed, in the order it deployed them."""
+
+    def __init__(self, events: list[dict[str, Any]]) -> None:
+        self.queues: dict[str, deque[Unit]] = defaultdict(deque)
+        for e in events:
+            if e["event"] == "deploy":
+                self.queues[e["unit"]].append(
+                    Unit(e["unit"], e["kind"], e["source"], e.get("node"))
+                )
+
+    def take(self, uid: str) -> Unit | None:
+        queue = self.queues.get(uid)
+        return queue.popleft() if queue else None
+
+    def units_for(self, tree: Node, nodes: list[Node], state: dict[str, Any]) -> list[Unit]:
+        out = []
+        for node in nodes:
+            for kind in ("execute", "trigger", "finished"):
+                unit = self.take(f"node{node.idx}.{kind}")
+                if unit is not None:
+                    out.append(unit)
+        return out
+
+
+class RecordedReplanner:
+    """Serves the replans of a recorded run, in order."""
+
+    def __init__(self, events: list[dict[str, Any]]) -> None:
+        self.replans = deque(e for e in events if e["event"] == "replan")
+
+    def replan(self, tree: Node, node: Node, state: dict[str, Any]) -> Plan | None:
+        if not self.replans:
+            return None
+        event = self.replans.popleft()
+        if "tree" not in event:
+            return None
+        return Plan(tree_from_data(event["tree"]))
+
+
+@dataclass
+class ReplayReport:
+    """How a replay compares with the recording."""
+
+    identical: bool
+    ticks: int
+    first_difference: int | None
+    outcome: RunOutcome
+    record: dict[str, Any]
+
+
+def replay(run_dir: str | Path, out: Path | None = None, *, gif: bool = False) -> ReplayReport:
+    """Re-run a recorded run from its folder with no LLM and compare the trajectories."""
+    files = RunFiles(Path(run_dir))
+    for needed in (files.session, files.mission, files.trajectory):
+        if not needed.is_file():
+            raise ValidationError(
+                [Problem("", f"not a run folder: {needed.name} is missing", str(files.root))]
+            )
+    events = list(read_session(files.session))
+    config = next((e for e in events if e["event"] == "config"), {})
+    start = next((e for e in events if e["event"] == "run_start"), None)
+    if start is None:
+        raise ValidationError(
+            [Problem("", "the session log has no run_start event", str(files.session))]
+        )
+    mission = load_mission(files.mission)
+    units = RecordedUnits(events)
+    mission_unit = units.take("mission_finished")
+    plan = Plan(tree_from_data(start["tree"]))
+    if mission_unit is not None:
+        plan.add(mission_unit)
+    target = out or files.root / "replay"
+    outcome, record = execute(
+        mission, plan, target, units=units, replanner=RecordedReplanner(events),
+        seed=start.get("seed"), gif=gif, condition_every=config.get("condition_every", 1),
+        max_time=config.get("max_time"),
+    )  # fmt: skip
+    recorded = Trajectory.load(files.trajectory)
+    fresh = Trajectory.load(RunFiles(target).trajectory)
+    first = _first_difference(recorded, fresh)
+    return ReplayReport(first is None, fresh.robots.shape[0], first, outcome, record)
+
+
+def _first_difference(a: Trajectory, b: Trajectory) -> int | None:
+    n = min(len(a.times), len(b.times))
+    for name in ("robots", "objects"):
+        x, y = getattr(a, name)[:n], getattr(b, name)[:n]
+        diff = np.flatnonzero(~np.all(np.isclose(x, y, rtol=0, atol=1e-9).reshape(n, -1), axis=1))
+        if len(diff):
+            return int(diff[0])
+    return None if len(a.times) == len(b.times) else n
