@@ -127,7 +127,7 @@ def _write_gif(frames: list[np.ndarray], out: Path, fps: int) -> Path:
     The palette is computed from a montage of frames spread over the run and the status colours,
     so colours that appear only late (finished nodes in green) are in it.
     """
-    sample = frames[:: max(1, len(frames) // 8)] + [frames[-1]]
+    sample = [*frames[:: max(1, len(frames) // 8)], frames[-1]]
     swatch = np.zeros((8, sample[0].shape[1], 3), dtype=np.uint8)
     for i, (fill, _) in enumerate(STATUS_COLORS.values()):
         rgb = [int(fill[k : k + 2], 16) for k in (1, 3, 5)]
