@@ -15,7 +15,7 @@ from rich.progress import BarColumn, Progress, TextColumn, TimeElapsedColumn
 
 from . import __version__
 from .errors import Lan2cbError, ValidationError
-from .world import load_world, world_json_schema
+from .world import world_json_schema
 
 app = typer.Typer(
     name="lan2cb",
@@ -64,18 +64,22 @@ def main(
 
 @app.command()
 def validate(
-    path: Annotated[Path, typer.Argument(help="A world file or a mission folder / mission.yaml.")],
+    path: Annotated[
+        Path,
+        typer.Argument(
+            help="A world file, a mission folder or mission.yaml, a plan folder, a bt.json or a "
+            "code unit (.py)."
+        ),
+    ],
 ) -> None:
-    """Check a world or mission file; print every problem with its file, field and reason."""
+    """Check an input file; print every problem with its file, field and reason."""
+    from .validate import validate_path
+
     try:
-        world = load_world(path)
+        summary = validate_path(path)
     except Lan2cbError as exc:
         raise fail_bad_input(exc) from None
-    _out().print(
-        f"ok: {path}: world with {len(world.robots)} robots, {len(world.objects)} objects, "
-        f"{len(world.regions)} regions, {len(world.obstacles)} obstacles",
-        markup=False,
-    )
+    _out().print(summary, markup=False)
 
 
 @app.command()
