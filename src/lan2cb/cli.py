@@ -15,7 +15,7 @@ from rich.progress import BarColumn, Progress, TextColumn, TimeElapsedColumn
 
 from . import __version__
 from .errors import Lan2cbError, ValidationError
-from .world import world_json_schema
+from .world import load_world, world_json_schema
 
 app = typer.Typer(
     name="lan2cb",
