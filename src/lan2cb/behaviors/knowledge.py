@@ -94,3 +94,95 @@ def knowledge_base() -> str:
     parts.append("\n## The safety shield (not callable: it filters every command)")
     parts.append(inspect.cleandoc(shield.__doc__ or ""))
     return "\n".join(parts) + "\n"
+
+
+_SECTIONS = ("Args:", "Returns:", "Raises:", "Example:", "Examples:", "Attributes:", "Yields:")
+
+
+def doc_sections(obj: object) -> dict[str, list[str]]:
+    """A Google-style docstring split into its description and sections (lines, dedented)."""
+    sections: dict[str, list[str]] = {"": []}
+    current = ""
+    for line in _doc(obj).splitlines():
+        if line.strip() in _SECTIONS and not line.startswith(" "):
+            current = line.strip().rstrip(":")
+            sections[current] = []
+        else:
+            sections[current].append(line)
+    return sections
+
+
+def _items(lines: list[str]) -> list[str]:
+    """Section lines joined into one string per item (an item starts at the smallest indent)."""
+    rows = [ln for ln in lines if ln.strip()]
+    if not rows:
+        return []
+    base = min(len(ln) - len(ln.lstrip()) for ln in rows)
+    items: list[str] = []
+    for ln in rows:
+        if len(ln) - len(ln.lstrip()) == base or not items:
+            items.append(ln.strip())
+        else:
+            items[-1] += " " + ln.strip()
+    return items
+
+
+def _bare_signature(obj: object) -> str:
+    """``(a, b=1) -> list[Point]``: parameter names and defaults, no annotations."""
+    try:
+        sig = inspect.signature(obj)  # type: ignore[arg-type]
+    except (TypeError, ValueError):
+        return "(...)"
+    params = [
+        p.replace(annotation=inspect.Parameter.empty)
+        for p in sig.parameters.values()
+        if p.name != "self"
+    ]
+    ret = sig.return_annotation
+    text = str(sig.replace(parameters=params, return_annotation=inspect.Signature.empty))
+    if ret is not inspect.Signature.empty and ret != "None":
+        text += f" -> {ret}"
+    return text
+
+
+def render_compact(prefix: str, name: str, obj: object) -> str:
+    """One entry in compact form: bare signature, first paragraph, arguments, returns, example."""
+    sec = doc_sections(obj)
+    with_args = not inspect.isclass(obj) or bool(sec.get("Args"))
+    lines = [f"{prefix}.{name}{_bare_signature(obj)}" if with_args else f"{prefix}.{name}"]
+    first = "\n".join(sec[""]).strip().split("\n\n")[0]
+    description = " ".join(first.split())
+    if description:
+        lines.append("  " + description)
+    for label, key in (("args", "Args"), ("attributes", "Attributes")):
+        if sec.get(key):
+            lines.append(f"  {label}: " + "; ".join(_items(sec[key])))
+    if sec.get("Returns"):
+        lines.append("  returns: " + " ".join(_items(sec["Returns"])))
+    example = [ln.strip() for ln in sec.get("Example", []) + sec.get("Examples", []) if ln.strip()]
+    if example:
+        lines.append("  e.g. " + " / ".join(example))
+    if inspect.isclass(obj):
+        for mname, meth in sorted(vars(obj).items()):
+            if not mname.startswith("_") and inspect.isfunction(meth):
+                lines.append(render_compact(f"  {name}", mname, meth))
+    return "\n".join(lines)
+
+
+def knowledge_base_compact() -> str:
+    """The knowledge base in compact form (same members, shorter text): what code prompts show."""
+    parts = [
+        "# Meta behavior library (lib): lib.goals, lib.alloc, lib.motion, lib.commands."
+        " Points are (x, y) tuples in metres, speeds m/s, angles radians."
+    ]
+    for modname, title in SUBLIBRARIES:
+        module = importlib.import_module(f"lan2cb.behaviors.{modname}")
+        parts.append(f"\n## lib.{modname}: {title}")
+        if module.__doc__:
+            parts.append(" ".join(inspect.cleandoc(module.__doc__).split()))
+        for name, obj in public_members(module):
+            parts.append(render_compact(f"lib.{modname}", name, obj).replace("``", ""))
+    shield = importlib.import_module("lan2cb.behaviors.shield")
+    parts.append("\n## Safety shield (filters every command)")
+    parts.append(" ".join(inspect.cleandoc(shield.__doc__ or "").split()))
+    return "\n".join(parts) + "\n"

@@ -102,8 +102,10 @@ class PathPlanner:
     overlapping grown shapes are merged, and the walls are moved in by ``clearance``; paths keep
     out of all of it. Grown circles and rounded corners are polygons lying up to ~2 % beyond the
     exact clearance, so paths keep at least ``clearance`` from every true shape. Building takes
-    ~20 ms for 20 obstacles; each path query about 1 ms. Build it once (e.g. in ``init``) and
-    reuse it; it does not see robots or objects, which the shield keeps apart.
+    ~20 ms for 20 obstacles; each path query about 1 ms. In generated code, call
+    ``lib.motion.PathPlanner(state.world, clearance=...)`` freely: the sandbox caches one planner per
+    set of arguments, so only the first call builds it. It does not see robots or objects, which the
+    shield keeps apart.
 
     Args:
         world: the scene (its arena, obstacles and regions are used).

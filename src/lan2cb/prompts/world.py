@@ -1,0 +1,71 @@
+"""Compact text for prompts: the world (ids, positions, shapes) and the ``state`` API reference.
+
+The state reference is rendered from the sandbox's own view classes, so it cannot drift from what
+generated code really receives.
+"""
+
+from __future__ import annotations
+
+from collections import defaultdict
+
+from ..behaviors.knowledge import render_member
+from ..world.model import Shaped, World
+
+
+def _num(v: float) -> str:
+    return f"{v:.2f}".rstrip("0").rstrip(".")
+
+
+def _pt(p: tuple[float, float]) -> str:
+    return f"({_num(p[0])}, {_num(p[1])})"
+
+
+def _shape(s: Shaped) -> str:
+    if s.circle is not None:
+        return f"circle centre {_pt(s.circle.center)} radius {_num(s.circle.radius)}"
+    assert s.polygon is not None
+    return "polygon " + " ".join(_pt(p) for p in s.polygon)
+
+
+def describe_world(world: World) -> str:
+    """The scene in a few lines per kind: arena, robots, objects (grouped), regions, obstacles."""
+    a = world.arena
+    lines = [f"arena x {_num(a.xmin)}..{_num(a.xmax)}, y {_num(a.ymin)}..{_num(a.ymax)} m; dt {world.dt} s"]
+    groups: dict[tuple, list[str]] = defaultdict(list)
+    for r in world.robots:
+        key = (r.kind, r.max_speed, r.radius)
+        groups[key].append(f"{r.id}@{_pt(r.position)}")
+    for (kind, speed, radius), items in groups.items():
+        lines.append(f"robots ({kind}, max {_num(speed)} m/s, radius {_num(radius)} m): " + ", ".join(items))
+    objects: dict[tuple, list[str]] = defaultdict(list)
+    for o in world.objects:
+        objects[(o.kind, o.color)].append(f"{o.id}@{_pt(o.position)}")
+    for (kind, color), items in objects.items():
+        lines.append(f"objects {kind} {color}: " + ", ".join(items))
+    for o in world.objects:
+        if o.motion is not None:
+            m = o.motion
+            how = (
+                f"moves along {' '.join(_pt(p) for p in m.path)} at {_num(m.speed)} m/s"
+                if m.path is not None
+                else f"moves with velocity {_pt(m.velocity)} m/s, bouncing"  # type: ignore[arg-type]
+            )
+            lines.append(f"object {o.id} {how}")
+    for r in world.regions:
+        tag = " FORBIDDEN" if r.forbidden else ""
+        name = f" '{r.name}'" if r.name else ""
+        lines.append(f"region {r.id}{name}{tag}: {_shape(r)}")
+    for o in world.obstacles:
+        lines.append(f"obstacle {o.id}: {_shape(o)}")
+    return "\n".join(lines)
+
+
+def state_reference() -> str:
+    """The ``state`` object's API for code prompts, from the sandbox view classes' docstrings."""
+    from ..sandbox.snapshot import StateView
+    from ..sandbox.views import ArenaView, ObjectView, RegionView, RobotView
+
+    parts = ["# The state argument (read-only)"]
+    for cls in (StateView, RobotView, ObjectView, RegionView, ArenaView):
+        parts.append(render_member("state", cls.__name__, cls).replace("state.StateView", "state", 1))
+    return "\n".join(parts)

@@ -1,0 +1,430 @@
+"""The ``lib`` object generated code receives: read-only namespaces over the behavior library.
+
+``lib.goals``, ``lib.alloc``, ``lib.motion`` and ``lib.commands`` hold exactly the members that
+:func:`lan2cb.behaviors.knowledge.public_members` lists (so the knowledge base the LLM reads and the
+library it calls agree by construction), and ``lib.math`` holds Python's ``math`` functions.
+
+Nothing else is reachable: calls go through wrappers that turn state views back into the trusted
+objects the library expects (``state.world`` -> the World, ``state.region(i)`` -> the Region) and
+turn every result into plain data (tuples, lists, dicts, numbers, strings) or a read-only proxy of a
+library object that shows only its own fields and methods. Modules (numpy, shapely, ...) and
+library internals are never handed out.
+"""
+
+from __future__ import annotations
+
+import functools
+import importlib
+import inspect
+from collections.abc import Callable
+from dataclasses import fields, is_dataclass
+from typing import Any
+
+import numpy as np
+from pydantic import BaseModel
+
+from ..behaviors.knowledge import SUBLIBRARIES, public_members
+from ..world.model import World
+from .allowed import math_members
+from .snapshot import StateView
+from .views import ShapeView
+
+CACHED_CONSTRUCTORS: frozenset[str] = frozenset({"PathPlanner"})
+"""Library classes whose instances are cached per arguments (a roadmap is built once per world)."""
+
+
+class Namespace:
+    """A read-only namespace: ``ns.name`` gives a member, nothing can be set or deleted.
+
+    Build one with :func:`make_namespace`: each namespace is an instance of its own subclass
+    holding the members as class attributes, so a lookup is as fast as a module attribute.
+
+    Example:
+        goals = lib.goals.circle_formation((5, 5), 1.0, 6)
+    """
+
+    __slots__ = ()
+    _title = "namespace"
+    _error = ""
+    _names: tuple[str, ...] = ()
+
+    def __getattr__(self, name: str) -> Any:
+        if self._error:
+            raise AttributeError(f"{self._title} is not available: {self._error}")
+        known = ", ".join(self._names)
+        raise AttributeError(f"{self._title} has no member {name!r}; it has: {known}")
+
+    def __setattr__(self, name: str, value: object) -> None:
+        raise AttributeError(f"{self._title} is read-only")
+
+    def __delattr__(self, name: str) -> None:
+        raise AttributeError(f"{self._title} is read-only")
+
+    def __dir__(self) -> list[str]:
+        return list(self._names)
+
+    def __repr__(self) -> str:
+        return f"<{self._title}>"
+
+
+def make_namespace(title: str, members: dict[str, Any], error: str = "") -> Namespace:
+    """A read-only namespace holding ``members``.
+
+    Args:
+        title: how the namespace is named in messages, e.g. ``lib.goals``.
+        members: the members by name (never plain Python functions: they would bind as methods).
+        error: if set, the reason this namespace is unavailable (every access raises it).
+
+    Returns:
+        The namespace.
+
+    Example:
+        ns = make_namespace("lib.demo", {"answer": 42}); ns.answer
+    """
+    names = tuple(sorted(members))
+    attrs: dict[str, Any] = {"__slots__": (), "_title": title, "_error": error, "_names": names}
+    attrs.update(members)
+    cls = type("Namespace", (Namespace,), attrs)
+    return cls()
+
+
+class LibFunction:
+    """A library function (or bound method) as generated code sees it: call it, nothing else.
+
+    Args:
+        name: its name in messages, e.g. ``lib.goals.herd``.
+        fn: the trusted function.
+
+    Example:
+        go = LibFunction("lib.commands.go_to", go_to); cmd = go((1, 2))
+    """
+
+    __slots__ = ("_fn", "_name")
+
+    def __init__(self, name: str, fn: Callable[..., Any]) -> None:
+        object.__setattr__(self, "_name", name)
+        object.__setattr__(self, "_fn", fn)
+
+    def __call__(self, *args: Any, **kwargs: Any) -> Any:
+        if args:
+            args = _unwrap_args(args)
+        if kwargs:
+            kwargs = {k: v if type(v) in _PLAIN_TYPES else unwrap(v) for k, v in kwargs.items()}
+        return sanitize(self._fn(*args, **kwargs))
+
+    def __setattr__(self, name: str, value: object) -> None:
+        raise AttributeError(f"{self._name} is read-only")
+
+    def __repr__(self) -> str:
+        return f"<{self._name}>"
+
+
+class LibClass(LibFunction):
+    """A library class: calling it builds an instance and returns a read-only proxy of it.
+
+    Args:
+        name: its name in messages.
+        cls: the trusted class.
+        cached: reuse instances built with equal (hashable) arguments.
+
+    Example:
+        planner = lib.motion.PathPlanner(state.world, clearance=0.25)
+    """
+
+    __slots__ = ("_cache",)
+
+    def __init__(self, name: str, cls: type, cached: bool) -> None:
+        super().__init__(name, cls)
+        object.__setattr__(self, "_cache", {} if cached else None)
+
+    def __call__(self, *args: Any, **kwargs: Any) -> Any:
+        args = _unwrap_args(args)
+        kwargs = {k: unwrap(v) for k, v in kwargs.items()}
+        if self._cache is None:
+            return sanitize(self._fn(*args, **kwargs))
+        try:
+            key = (
+                tuple(_key(a) for a in args),
+                tuple(sorted((k, _key(v)) for k, v in kwargs.items())),
+            )
+            hash(key)
+        except TypeError:
+            return sanitize(self._fn(*args, **kwargs))
+        if key not in self._cache:
+            if len(self._cache) >= 16:
+                self._cache.clear()
+            self._cache[key] = sanitize(self._fn(*args, **kwargs))
+        return self._cache[key]
+
+
+def _key(value: Any) -> Any:
+    if isinstance(value, World):
+        return ("world", id(value))
+    if isinstance(value, list):
+        return tuple(_key(v) for v in value)
+    return value
+
+
+class LibObject:
+    """A read-only proxy of a library object (a Waypoint, an Assignment, a PathPlanner, a command).
+
+    Only the object's own fields, properties and public methods (those defined by lan2cb classes)
+    are visible; methods come back wrapped, values sanitised.
+
+    Args:
+        obj: the library object.
+
+    Example:
+        wp = LibObject(Waypoint(1.0, 2.0)); wp.point  # -> (1.0, 2.0)
+    """
+
+    __slots__ = ("_names", "_obj")
+
+    def __init__(self, obj: Any) -> None:
+        _set_obj(self, obj)
+        names = visible_names(type(obj))
+        own = getattr(obj, "__dict__", None)
+        if own and not isinstance(obj, BaseModel):  # public instance attributes (read-only too)
+            names = names | {k for k in own if not k.startswith("_")}
+        _set_names(self, names)
+
+    def __getattr__(self, name: str) -> Any:
+        if name not in self._names:
+            cls = type(self._obj).__name__
+            raise AttributeError(
+                f"{cls} has no attribute {name!r}; it has: {', '.join(sorted(self._names))}"
+            )
+        value = getattr(self._obj, name)
+        if callable(value):
+            return LibFunction(f"{type(self._obj).__name__}.{name}", value)
+        return sanitize(value)
+
+    def __setattr__(self, name: str, value: object) -> None:
+        raise AttributeError(f"{type(self._obj).__name__} is read-only")
+
+    def __delattr__(self, name: str) -> None:
+        raise AttributeError(f"{type(self._obj).__name__} is read-only")
+
+    def __eq__(self, other: object) -> bool:
+        return bool(self._obj == unwrap(other))
+
+    def __hash__(self) -> int:
+        return hash(self._obj)
+
+    def __repr__(self) -> str:
+        return repr(self._obj)
+
+    def __dir__(self) -> list[str]:
+        return sorted(self._names)
+
+
+_set_obj = LibObject._obj.__set__  # type: ignore[attr-defined]
+_set_names = LibObject._names.__set__  # type: ignore[attr-defined]
+
+
+@functools.cache
+def visible_names(cls: type) -> frozenset[str]:
+    """The attribute names generated code may read on a library object of type ``cls``.
+
+    Args:
+        cls: a class defined in a ``lan2cb`` module.
+
+    Returns:
+        Its dataclass or pydantic fields, plus public functions and properties defined by lan2cb
+        classes in its MRO (never pydantic's or object's own methods).
+
+    Example:
+        names = visible_names(Waypoint)  # {'x', 'y', 'max_speed', 'point'}
+    """
+    names: set[str] = set()
+    if is_dataclass(cls):
+        names.update(f.name for f in fields(cls))
+    if issubclass(cls, BaseModel):
+        names.update(cls.model_fields)
+    for base in cls.__mro__:
+        if not base.__module__.startswith("lan2cb."):
+            continue
+        for name, value in vars(base).items():
+            if name.startswith(("_", "model_")):
+                continue
+            if (
+                inspect.isfunction(value)
+                or isinstance(value, property)
+                or hasattr(value, "__set_name__")
+            ):
+                names.add(name)
+    return frozenset(names)
+
+
+_PLAIN = (bool, int, float, str, type(None))
+_PLAIN_TYPES = frozenset(_PLAIN)
+
+
+def sanitize(value: Any) -> Any:
+    """Turn a library result into something safe to hand to generated code.
+
+    Args:
+        value: what a library function returned.
+
+    Returns:
+        Plain data (numbers, strings, None, tuples, lists, dicts, sets; numpy arrays become lists),
+        views unchanged, lan2cb objects as :class:`LibObject` proxies.
+
+    Raises:
+        TypeError: for any other object (shapely geometry, graphs, modules...).
+
+    Example:
+        goals = sanitize(np.zeros((2, 2)))  # -> [[0.0, 0.0], [0.0, 0.0]]
+    """
+    t = type(value)
+    if t in _PLAIN_TYPES:
+        return value
+    category = _category(t)
+    if category == _TUPLE:
+        return value if all(type(v) in _PLAIN_TYPES for v in value) else tuple(map(sanitize, value))
+    if category == _LIST:
+        return [v if type(v) in _PLAIN_TYPES else sanitize(v) for v in value]
+    if category == _DICT:
+        return {sanitize(k): sanitize(v) for k, v in value.items()}
+    if category == _KEEP:
+        return value
+    if category == _PROXY:
+        return LibObject(value)
+    if isinstance(value, np.ndarray):
+        return sanitize(value.tolist())
+    if isinstance(value, np.generic):
+        return sanitize(value.item())
+    for base in (int, float, str):  # subclasses (IntEnum, ...) become the plain type
+        if isinstance(value, base):
+            return base(value)
+    if isinstance(value, set | frozenset):
+        return (set if isinstance(value, set) else frozenset)(sanitize(v) for v in value)
+    if isinstance(value, tuple | list):
+        return sanitize(list(value) if isinstance(value, list) else tuple(value))
+    return _proxy(value)
+
+
+_TUPLE, _LIST, _DICT, _KEEP, _PROXY, _OTHER = range(6)
+
+
+@functools.cache
+def _category(t: type) -> int:
+    """How :func:`sanitize` treats values of exactly type ``t`` (memoised per type)."""
+    if t is tuple:
+        return _TUPLE
+    if t is list:
+        return _LIST
+    if t is dict:
+        return _DICT
+    if t.__module__ in _VIEW_MODULES or issubclass(t, LibObject | LibFunction | Namespace):
+        return _KEEP
+    if t.__module__.startswith("lan2cb.") and not issubclass(t, BaseException | type):
+        return _PROXY
+    return _OTHER
+
+
+def _unwrap_args(args: tuple[Any, ...]) -> tuple[Any, ...]:
+    for a in args:
+        if type(a) not in _PLAIN_TYPES and not _plain_point(a):
+            return tuple(unwrap(v) for v in args)
+    return args
+
+
+def _proxy(value: Any) -> LibObject:
+    cls = type(value)
+    if cls.__module__.startswith("lan2cb.") and not isinstance(value, BaseException | type):
+        return LibObject(value)
+    raise TypeError(f"the library returned a {cls.__name__}, which generated code cannot use")
+
+
+def _is_view(value: Any) -> bool:
+    return type(value).__module__ in _VIEW_MODULES
+
+
+_VIEW_MODULES = frozenset({StateView.__module__, ShapeView.__module__})
+
+
+def unwrap(value: Any) -> Any:
+    """Turn what generated code passes to the library back into the trusted objects.
+
+    Args:
+        value: an argument from generated code.
+
+    Returns:
+        ``state``/``state.world`` -> the World, region/obstacle views -> their models, proxies ->
+        the object they wrap; lists, tuples and dicts unwrapped element-wise; the rest unchanged.
+
+    Example:
+        world = unwrap(state)
+    """
+    t = type(value)
+    if t in _PLAIN_TYPES:
+        return value
+    if t is tuple or t is list:
+        for v in value:
+            if type(v) not in _PLAIN_TYPES and not _plain_point(v):
+                return t(unwrap(v) for v in value)
+        return value
+    if t is dict:
+        return {k: unwrap(v) for k, v in value.items()}
+    if isinstance(value, StateView):
+        return value._scene.world
+    if isinstance(value, ShapeView):
+        return value._shape
+    if isinstance(value, LibObject):
+        return value._obj
+    if isinstance(value, LibFunction):
+        return value._fn
+    return value
+
+
+def _plain_point(value: Any) -> bool:
+    return type(value) is tuple and all(type(v) in _PLAIN_TYPES for v in value)
+
+
+def build_lib() -> tuple[Namespace, dict[str, str]]:
+    """Build ``lib`` from the behavior library (imported here, before the worker is hardened).
+
+    Returns:
+        (the ``lib`` namespace, {sub-library name: import error text} for parts that failed).
+
+    Example:
+        lib, errors = build_lib()
+    """
+    parts: dict[str, Any] = {}
+    errors: dict[str, str] = {}
+    for modname, _title in SUBLIBRARIES:
+        title = f"lib.{modname}"
+        try:
+            module = importlib.import_module(f"lan2cb.behaviors.{modname}")
+        except Exception as exc:  # a sub-library that fails to import is reported, not fatal
+            errors[modname] = f"{type(exc).__name__}: {exc}"
+            parts[modname] = make_namespace(title, {}, error=errors[modname])
+            continue
+        members: dict[str, Any] = {}
+        for name, obj in public_members(module):
+            full = f"{title}.{name}"
+            if inspect.isclass(obj):
+                members[name] = LibClass(full, obj, cached=name in CACHED_CONSTRUCTORS)
+            elif callable(obj):
+                members[name] = LibFunction(full, obj)
+            else:
+                members[name] = sanitize(obj)
+        parts[modname] = make_namespace(title, members)
+    parts["math"] = math_namespace("lib.math")
+    return make_namespace("lib", parts), errors
+
+
+def math_namespace(title: str = "math") -> Namespace:
+    """Python's ``math`` functions and constants as a read-only namespace.
+
+    Args:
+        title: the name used in error messages.
+
+    Returns:
+        A namespace with every public ``math`` member.
+
+    Example:
+        ns = math_namespace(); ns.hypot(3, 4)
+    """
+    return make_namespace(title, dict(math_members()))

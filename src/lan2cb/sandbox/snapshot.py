@@ -1,0 +1,249 @@
+"""The read-only ``state`` object generated code receives, built inside the sandbox worker.
+
+The static scene (arena, regions, obstacles, robot and object properties) is rebuilt once from the
+world the host sends at start; every tick adds the dynamic part (time, robot and object positions,
+coverage). Everything a unit can reach is immutable: named tuples, tuples and views whose
+attributes cannot be set. Positions are (x, y) tuples in metres, velocities (vx, vy) in m/s, angles
+in radians.
+"""
+
+from __future__ import annotations
+
+import math
+from typing import Any
+
+from ..world.model import World
+from .views import ArenaView, ObjectView, ObstacleView, RegionView, RobotView, _Frozen
+
+
+class Scene:
+    """The static part of the state, built once per worker from the trusted world.
+
+    Args:
+        world: the validated scene.
+
+    Example:
+        state = StateView(Scene(world), dynamic_state)
+    """
+
+    __slots__ = (
+        "arena",
+        "dt",
+        "objects",
+        "obstacle_index",
+        "obstacles",
+        "region_index",
+        "regions",
+        "robots",
+        "world",
+    )  # fmt: skip
+
+    def __init__(self, world: World) -> None:
+        a = world.arena
+        self.world = world
+        self.dt = float(world.dt)
+        self.arena = ArenaView(a.xmin, a.xmax, a.ymin, a.ymax)
+        self.regions = tuple(RegionView(r) for r in world.regions)
+        self.obstacles = tuple(ObstacleView(o) for o in world.obstacles)
+        self.region_index = {r.id: r for r in self.regions}
+        self.obstacle_index = {o.id: o for o in self.obstacles}
+        self.robots = {
+            r.id: (r.kind, float(r.radius), float(r.max_speed), float(r.max_accel),
+                   float(r.max_turn_rate), float(r.sensing_radius), r.color)
+            for r in world.robots
+        }  # fmt: skip
+        self.objects = {o.id: (o.kind, o.color, float(o.radius)) for o in world.objects}
+
+
+class StateView(_Frozen):
+    """The world at this tick (read-only).
+
+    Attributes:
+        time: simulated time, seconds.
+        dt: simulation time step, seconds.
+        robots: tuple of RobotView, in world order.
+        objects: tuple of ObjectView, in world order.
+        regions: tuple of RegionView.
+        obstacles: tuple of ObstacleView.
+        arena: the ArenaView.
+        robot_ids: tuple of robot ids, in world order.
+        world: the scene itself; pass it wherever the library asks for a ``world``.
+
+    Example:
+        far = [r.id for r in state.robots if state.region(0).distance(r.position) > 1.0]
+    """
+
+    __slots__ = ("_by_id", "_coverage", "_data", "_objects", "_objects_by_id", "_robots",
+                 "_scene")  # fmt: skip
+
+    def __init__(self, scene: Scene, data: dict[str, Any]) -> None:
+        put = object.__setattr__
+        put(self, "_scene", scene)
+        put(self, "_data", data)
+        for name in ("_robots", "_by_id", "_objects", "_objects_by_id", "_coverage"):
+            put(self, name, None)
+
+    @property
+    def time(self) -> float:
+        """Simulated time, seconds."""
+        return float(self._data.get("time", 0.0))
+
+    @property
+    def dt(self) -> float:
+        """Simulation time step, seconds."""
+        return self._scene.dt
+
+    @property
+    def arena(self) -> ArenaView:
+        """The arena."""
+        return self._scene.arena
+
+    @property
+    def regions(self) -> tuple[RegionView, ...]:
+        """Every region."""
+        return self._scene.regions
+
+    @property
+    def obstacles(self) -> tuple[ObstacleView, ...]:
+        """Every obstacle."""
+        return self._scene.obstacles
+
+    @property
+    def world(self) -> StateView:
+        """This state, to pass where the library asks for a ``world`` (it uses the static scene)."""
+        return self
+
+    @property
+    def robots(self) -> tuple[RobotView, ...]:
+        """Every robot at this tick, in world order."""
+        if self._robots is None:
+            static = self._scene.robots
+            views = []
+            for r in self._data.get("robots", ()):
+                rid = int(r["id"])
+                kind, radius, vmax, amax, turn, sense, color = static[rid]
+                px, py = r["position"]
+                vx, vy = r.get("velocity") or (0.0, 0.0)
+                heading = float(r.get("heading", 0.0))
+                views.append(RobotView(rid, kind, (float(px), float(py)), (float(vx), float(vy)),
+                                       heading, radius, vmax, amax, turn, sense, color))  # fmt: skip
+            object.__setattr__(self, "_robots", tuple(views))
+        return self._robots  # type: ignore[return-value]
+
+    @property
+    def robot_ids(self) -> tuple[int, ...]:
+        """Robot ids, in world order."""
+        return tuple(r.id for r in self.robots)
+
+    @property
+    def objects(self) -> tuple[ObjectView, ...]:
+        """Every object at this tick, in world order."""
+        if self._objects is None:
+            static = self._scene.objects
+            views = []
+            for o in self._data.get("objects", ()):
+                oid = int(o["id"])
+                kind, color, radius = static[oid]
+                px, py = o["position"]
+                vx, vy = o.get("velocity") or (0.0, 0.0)
+                views.append(ObjectView(oid, kind, color, (float(px), float(py)),
+                                        (float(vx), float(vy)), radius))  # fmt: skip
+            object.__setattr__(self, "_objects", tuple(views))
+        return self._objects  # type: ignore[return-value]
+
+    def robot(self, robot_id: int) -> RobotView:
+        """The robot with this id.
+
+        Args:
+            robot_id: the robot's id.
+
+        Returns:
+            Its RobotView (KeyError if there is none).
+
+        Example:
+            p = state.robot(0).position
+        """
+        if self._by_id is None:
+            object.__setattr__(self, "_by_id", {r.id: r for r in self.robots})
+        try:
+            return self._by_id[robot_id]  # type: ignore[index]
+        except (KeyError, TypeError):
+            raise KeyError(f"no robot with id {robot_id!r:.40}") from None
+
+    def object(self, object_id: int) -> ObjectView:
+        """The object with this id.
+
+        Args:
+            object_id: the object's id.
+
+        Returns:
+            Its ObjectView (KeyError if there is none).
+
+        Example:
+            target = state.object(4).position
+        """
+        if self._objects_by_id is None:
+            object.__setattr__(self, "_objects_by_id", {o.id: o for o in self.objects})
+        try:
+            return self._objects_by_id[object_id]  # type: ignore[index]
+        except (KeyError, TypeError):
+            raise KeyError(f"no object with id {object_id!r:.40}") from None
+
+    def region(self, region_id: int) -> RegionView:
+        """The region with this id.
+
+        Args:
+            region_id: the region's id.
+
+        Returns:
+            Its RegionView (KeyError if there is none).
+
+        Example:
+            pen = state.region(0)
+        """
+        try:
+            return self._scene.region_index[region_id]
+        except (KeyError, TypeError):
+            raise KeyError(f"no region with id {region_id!r:.40}") from None
+
+    def obstacle(self, obstacle_id: int) -> ObstacleView:
+        """The obstacle with this id.
+
+        Args:
+            obstacle_id: the obstacle's id.
+
+        Returns:
+            Its ObstacleView (KeyError if there is none).
+
+        Example:
+            rock = state.obstacle(0).circle
+        """
+        try:
+            return self._scene.obstacle_index[obstacle_id]
+        except (KeyError, TypeError):
+            raise KeyError(f"no obstacle with id {obstacle_id!r:.40}") from None
+
+    def coverage(self, region_id: int) -> float:
+        """Fraction of a region covered (seen by some robot) so far.
+
+        Args:
+            region_id: the region's id.
+
+        Returns:
+            Coverage between 0.0 and 1.0 (0.0 when not measured).
+
+        Example:
+            done = state.coverage(2) >= 0.95
+        """
+        self.region(region_id)
+        if self._coverage is None:
+            raw = self._data.get("coverage") or {}
+            object.__setattr__(self, "_coverage", {int(k): float(v) for k, v in raw.items()})
+        value = self._coverage.get(region_id, 0.0)  # type: ignore[union-attr]
+        return value if math.isfinite(value) else 0.0
+
+    def __repr__(self) -> str:
+        return (
+            f"State(time={self.time:g}, robots={len(self.robots)}, objects={len(self.objects)}, "
+            f"regions={len(self.regions)}, obstacles={len(self.obstacles)})"
+        )

@@ -1,0 +1,289 @@
+"""Compiled units inside the worker: loading, calling under the soft budget, turning results and
+errors into wire data. Runs only in the sandbox worker process."""
+
+from __future__ import annotations
+
+import copy
+import signal
+import time
+from types import FunctionType, TracebackType
+from typing import Any
+
+from pydantic import BaseModel
+
+from .allowed import make_builtins
+from .gate import check_unit
+from .library import LibObject, Namespace, math_namespace
+from .protocol import encode_finite, encode_strict
+
+MAX_RESULT_CHARS = 1_000_000
+"""Longest JSON text of one return value."""
+MAX_MEMORY_CHARS = 1_000_000
+"""Longest JSON text of one unit's memory."""
+MAX_MESSAGE_CHARS = 2_000
+"""Longest error message passed back (the rest is cut)."""
+
+
+class BudgetExceeded(BaseException):
+    """Raised inside a unit by the soft-budget timer; derives from BaseException so that
+    ``except Exception`` in generated code cannot swallow it.
+
+    Example:
+        except BudgetExceeded: reply = timeout_error
+    """
+
+
+class UnitFault(Exception):
+    """A unit broke the contract (bad return value, memory not JSON-able...).
+
+    Args:
+        kind: the error type reported ("bad_return", "bad_memory", "gate").
+        message: what is wrong, in plain words.
+
+    Example:
+        raise UnitFault("bad_return", "trigger must return True or False")
+    """
+
+    def __init__(self, kind: str, message: str) -> None:
+        super().__init__(message)
+        self.kind = kind
+
+
+class Timer:
+    """The soft per-call budget, checked by a periodic ``SIGALRM`` during a batch of calls.
+
+    While a batch runs, the interval timer fires every quarter budget; the handler raises
+    :class:`BudgetExceeded` in the running unit once its call has lasted ``budget_s`` (so it
+    triggers between 1 and 1.25 budgets). Arming a call costs one clock read, no system call.
+    Pure-Python loops are interrupted; a long C-level call is not (the host's hard deadline is).
+
+    Args:
+        budget_s: the budget of one call, seconds.
+
+    Example:
+        timer.begin_batch(); timer.arm(); fn(); timer.disarm(); timer.end_batch()
+    """
+
+    def __init__(self, budget_s: float) -> None:
+        self.budget_s = float(budget_s)
+        self.started = 0.0
+        signal.signal(signal.SIGALRM, self._fire)
+
+    def _fire(self, signum: int, frame: object) -> None:
+        if self.started and time.monotonic() - self.started >= self.budget_s:
+            raise BudgetExceeded
+
+    def begin_batch(self) -> None:
+        period = self.budget_s / 4
+        signal.setitimer(signal.ITIMER_REAL, period, period)
+
+    def end_batch(self) -> None:
+        self.started = 0.0
+        signal.setitimer(signal.ITIMER_REAL, 0.0)
+
+    def arm(self) -> None:
+        self.started = time.monotonic()
+
+    def disarm(self) -> None:
+        self.started = 0.0
+
+
+class Unit:
+    """One compiled unit: its function, kind and memory (inside the worker only).
+
+    Args:
+        unit_id: the unit's id.
+        kind: its kind.
+        source: its source (gated again here unless ``skip_gate``).
+        memory: the memory to start from.
+        timer: the worker's budget timer (the ``def`` runs under it).
+        skip_gate: compile without the gate (tests of the hardening only).
+
+    Example:
+        unit = Unit("t1", "trigger", code, {}, timer); reply = unit.call(state, lib, timer)
+    """
+
+    __slots__ = ("fn", "id", "kind", "last_memory", "lines", "memory", "source_name")
+
+    def __init__(self, unit_id: str, kind: str, source: str, memory: dict[str, Any],
+                 timer: Timer, skip_gate: bool = False) -> None:  # fmt: skip
+        self.id = unit_id
+        self.kind = kind
+        self.lines = source.splitlines()
+        self.source_name = f"<unit {unit_id}>"
+        self.memory = memory
+        self.last_memory = encode_strict(memory)
+        code = compile(source if skip_gate else check_unit(source, kind).tree,
+                       self.source_name, "exec", dont_inherit=True)  # fmt: skip
+        namespace: dict[str, Any] = {"__builtins__": make_builtins(), "math": math_namespace()}
+        namespace["__name__"] = "unit"
+        timer.begin_batch()
+        timer.arm()
+        try:
+            exec(code, namespace)
+        finally:
+            timer.end_batch()
+        fn = namespace.get(kind)
+        if not isinstance(fn, FunctionType):
+            raise UnitFault("gate", f"the unit does not define '{kind}'")
+        self.fn = fn
+
+    def call(self, state: Any, lib: Namespace, timer: Timer, dry: bool = False) -> bytes:
+        """Run the unit once; the JSON of ``{"ok": value}`` or of its error."""
+        outcome = self.run(state, lib, timer, dry)
+        if isinstance(outcome, bytes):
+            return outcome
+        return encode_strict(outcome)
+
+    def run(self, state: Any, lib: Namespace, timer: Timer, dry: bool) -> bytes | dict[str, Any]:
+        """Run the unit once: the JSON of the success reply, or the error dict."""
+        memory = copy.deepcopy(self.memory) if dry else self.memory
+        try:
+            timer.arm()
+            try:
+                if self.kind == "execute":
+                    value = self.fn(state, lib, memory)
+                else:
+                    value = self.fn(state, memory)
+            finally:
+                timer.disarm()
+            result = self.wire_value(value)
+            saved = check_memory(memory)
+            if not dry:
+                self.last_memory = saved
+            return b'{"ok":' + result + b"}"
+        except BudgetExceeded as exc:
+            return self.error(exc, "Timeout",
+                              f"still running after {timer.budget_s:g} s (the time budget of one "
+                              "call); avoid endless loops and do less work per call")  # fmt: skip
+        except UnitFault as exc:
+            return {"error": exc.kind, "message": str(exc)[:MAX_MESSAGE_CHARS], "line": None,
+                    "traceback": ""}  # fmt: skip
+        except MemoryError as exc:
+            return self.error(exc, "MemoryError", "out of memory (the sandbox memory limit)")
+        except RecursionError as exc:
+            return self.error(exc, "RecursionError", "maximum recursion depth exceeded")
+        except BaseException as exc:  # everything generated code can raise is reported
+            return self.error(exc, type(exc).__name__, _message(exc))
+
+    def wire_value(self, value: Any) -> bytes:
+        """The JSON of a return value (the host checks types and commands again)."""
+        if self.kind != "execute":
+            if type(value) is bool:
+                return b"true" if value else b"false"
+            raise UnitFault("bad_return", f"{self.kind} must return True or False, "
+                            f"got {_describe(value)}")  # fmt: skip
+        if not isinstance(value, dict):
+            raise UnitFault("bad_return", "execute must return a dict {robot_id: command}, "
+                            f"got {_describe(value)}")  # fmt: skip
+        parts = []
+        for key, cmd in value.items():
+            if type(key) is int and -(2**62) < key < 2**62:
+                key_json = str(key).encode()
+            elif isinstance(key, int) and not isinstance(key, bool):
+                raise UnitFault("bad_return", f"robot id {_describe(key)} is not a robot id")
+            elif isinstance(key, bool | int | str):
+                key_json = encode_strict(key if isinstance(key, str | bool) else int(key))
+            else:
+                raise UnitFault("bad_return", f"robot ids must be ints, got {_describe(key)}")
+            parts.append(b"[" + key_json + b"," + _command_json(key, cmd) + b"]")
+        text = b"[" + b",".join(parts) + b"]"
+        if len(text) > MAX_RESULT_CHARS:
+            raise UnitFault("bad_return", f"execute returned too much data ({len(text)} bytes)")
+        return text
+
+    def error(self, exc: BaseException, kind: str, message: str) -> dict[str, Any]:
+        """Error wire form with the line and a traceback limited to the unit's own frames."""
+        frames = _unit_frames(exc.__traceback__, self.source_name)
+        line = frames[-1][0] if frames else None
+        text = ["Traceback (generated code only):"]
+        shown = frames if len(frames) <= 8 else [*frames[:3], None, *frames[-3:]]
+        for frame in shown:
+            if frame is None:
+                text.append(f"  ... {len(frames) - 6} more calls ...")
+                continue
+            lineno, name = frame
+            text.append(f"  line {lineno}, in {name}")
+            if 0 < lineno <= len(self.lines):
+                text.append("    " + self.lines[lineno - 1].strip())
+        text.append(f"{kind}: {message}")
+        return {"error": kind, "message": message[:MAX_MESSAGE_CHARS], "line": line,
+                "traceback": "\n".join(text)[: 4 * MAX_MESSAGE_CHARS]}  # fmt: skip
+
+
+def check_memory(memory: Any) -> bytes:
+    """The memory's JSON; a fault if it stopped being a JSON-able dict or grew too large.
+
+    Args:
+        memory: the unit's memory after a call.
+
+    Returns:
+        Its JSON bytes.
+
+    Raises:
+        UnitFault: ("bad_memory", reason).
+
+    Example:
+        saved = check_memory({"visited": [1, 2]})
+    """
+    if not isinstance(memory, dict):
+        raise UnitFault("bad_memory", "memory must stay a dict")
+    if not memory:
+        return b"{}"
+    try:
+        text = encode_strict(memory)
+    except (TypeError, ValueError, RecursionError) as exc:
+        raise UnitFault("bad_memory", f"memory must hold only JSON-able values (numbers, strings, "
+                        f"lists, dicts): {_message(exc)}") from None  # fmt: skip
+    if len(text) > MAX_MEMORY_CHARS:
+        raise UnitFault("bad_memory", f"memory is too large ({len(text)} characters as JSON; "
+                        f"at most {MAX_MEMORY_CHARS})")  # fmt: skip
+    return text
+
+
+def _command_json(key: Any, cmd: Any) -> bytes:
+    """JSON of one command: a lib.commands command, or a plain dict checked on the host."""
+    if isinstance(cmd, LibObject):
+        obj = cmd._obj
+        if isinstance(obj, BaseModel):
+            return type(obj).__pydantic_serializer__.to_json(obj)
+        raise UnitFault("bad_return", f"the command for robot {key} is a "
+                        f"{type(obj).__name__}, not a command (use lib.commands.*)")  # fmt: skip
+    if isinstance(cmd, dict):
+        try:
+            return encode_finite(cmd)
+        except ValueError as exc:
+            reason = "contains NaN or infinity" if "Out of range" in str(exc) else _message(exc)
+            raise UnitFault("bad_return", f"the command for robot {key} {reason}") from None
+        except (TypeError, RecursionError) as exc:
+            raise UnitFault("bad_return", f"the command for robot {key} is not plain data "
+                            f"({_message(exc)})") from None  # fmt: skip
+    raise UnitFault("bad_return", f"the command for robot {key!r:.40} must come from "
+                    f"lib.commands (go_to, follow_path, velocity, hold), got {_describe(cmd)}")  # fmt: skip
+
+
+def _describe(value: Any) -> str:
+    name = type(value).__name__
+    if isinstance(value, int) and value.bit_length() > 64:
+        return f"an int of {value.bit_length()} bits"
+    if isinstance(value, bool | int | float | str | None):
+        return f"{name} {value!r:.40}"
+    return f"a {name}"
+
+
+def _message(exc: BaseException) -> str:
+    try:
+        text = str(exc)
+    except Exception:
+        text = ""
+    return (text or type(exc).__name__)[:MAX_MESSAGE_CHARS]
+
+
+def _unit_frames(tb: TracebackType | None, filename: str) -> list[tuple[int, str]]:
+    frames = []
+    while tb is not None:
+        code = tb.tb_frame.f_code
+        if code.co_filename == filename:
+            frames.append((tb.tb_lineno, code.co_name))
+        tb = tb.tb_next
+    return frames

@@ -1,0 +1,243 @@
+"""The read-only views generated code sees inside ``state``: robots, objects, regions, obstacles,
+the arena. Named tuples and slot classes whose attributes cannot be set. Positions are (x, y) tuples
+in metres, velocities (vx, vy) in m/s, angles in radians.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+from typing import NamedTuple
+
+from ..world.model import Region, Shaped
+
+Point = tuple[float, float]
+
+MAX_BOUNDARY_POINTS = 100_000
+"""Most points ``boundary_points(n)`` returns."""
+
+
+class RobotView(NamedTuple):
+    """A robot at this tick (read-only).
+
+    Attributes:
+        id: robot id.
+        kind: "holonomic" or "unicycle".
+        position: (x, y), metres.
+        velocity: (vx, vy), m/s.
+        heading: orientation, radians (0 = +x).
+        radius: body radius, metres.
+        max_speed: speed limit, m/s.
+        max_accel: acceleration limit, m/s^2.
+        max_turn_rate: turn-rate limit (unicycles), rad/s.
+        sensing_radius: what it sees for coverage, metres.
+        color: display colour or None.
+
+    Example:
+        x, y = state.robot(2).position
+    """
+
+    id: int
+    kind: str
+    position: Point
+    velocity: Point
+    heading: float
+    radius: float
+    max_speed: float
+    max_accel: float
+    max_turn_rate: float
+    sensing_radius: float
+    color: str | None
+
+
+class ObjectView(NamedTuple):
+    """An object at this tick (read-only).
+
+    Attributes:
+        id: object id.
+        kind: "herdable", "target" or "static".
+        color: colour name.
+        position: (x, y), metres.
+        velocity: (vx, vy), m/s.
+        radius: body radius, metres.
+
+    Example:
+        sheep = [o.position for o in state.objects if o.kind == "herdable"]
+    """
+
+    id: int
+    kind: str
+    color: str
+    position: Point
+    velocity: Point
+    radius: float
+
+
+class CircleView(NamedTuple):
+    """A disc: ``center`` (x, y) and ``radius``, metres.
+
+    Example:
+        (cx, cy), r = state.region(0).circle
+    """
+
+    center: Point
+    radius: float
+
+
+def _xy(point: Sequence[float], what: str = "point") -> Point:
+    try:
+        x, y = point
+        return (float(x), float(y))
+    except (TypeError, ValueError):
+        raise TypeError(f"{what} must be an (x, y) pair of numbers, got {point!r:.60}") from None
+
+
+class _Frozen:
+    """Base of the views: attributes are set once, by the view itself, never afterwards."""
+
+    __slots__ = ()
+
+    def __setattr__(self, name: str, value: object) -> None:
+        raise AttributeError(f"{type(self).__name__} is read-only")
+
+    def __delattr__(self, name: str) -> None:
+        raise AttributeError(f"{type(self).__name__} is read-only")
+
+
+class ShapeView(_Frozen):
+    """The shape of a region or an obstacle (read-only), with geometry helpers.
+
+    Attributes:
+        id: the id.
+        circle: CircleView(center, radius), or None for a polygon.
+        polygon: tuple of (x, y) corners in metres, or None for a circle.
+        centroid: centre (x, y), metres.
+        area: area, square metres.
+        bounds: (xmin, ymin, xmax, ymax), metres.
+
+    Example:
+        xmin, ymin, xmax, ymax = state.obstacle(0).bounds
+    """
+
+    __slots__ = ("_shape", "area", "bounds", "centroid", "circle", "id", "polygon")
+
+    def __init__(self, shape: Shaped) -> None:
+        put = object.__setattr__
+        put(self, "_shape", shape)
+        put(self, "id", int(getattr(shape, "id", 0)))
+        c = shape.circle
+        put(self, "circle", None if c is None else CircleView(_xy(c.center), float(c.radius)))
+        poly = shape.polygon
+        put(self, "polygon", None if poly is None else tuple(_xy(p) for p in poly))
+        put(self, "centroid", _xy(shape.centroid))
+        put(self, "area", float(shape.area))
+        put(self, "bounds", tuple(float(v) for v in shape.bounds))
+
+    def contains(self, point: Sequence[float]) -> bool:
+        """True if ``point`` (x, y) in metres is inside the shape or on its boundary.
+
+        Args:
+            point: (x, y), metres.
+
+        Returns:
+            Whether the point is covered.
+
+        Example:
+            inside = state.region(0).contains(state.robot(1).position)
+        """
+        return bool(self._shape.contains(_xy(point)))
+
+    def distance(self, point: Sequence[float]) -> float:
+        """Distance from ``point`` to the shape, metres (0 inside).
+
+        Args:
+            point: (x, y), metres.
+
+        Returns:
+            The distance, metres.
+
+        Example:
+            d = state.region(1).distance(state.robot(0).position)
+        """
+        return float(self._shape.distance(_xy(point)))
+
+    def boundary_points(self, n: int) -> list[Point]:
+        """``n`` points evenly spaced along the boundary, counter-clockwise.
+
+        Args:
+            n: number of points (at most 100,000).
+
+        Returns:
+            A list of ``n`` (x, y) points, metres.
+
+        Example:
+            ring = state.region(0).boundary_points(12)
+        """
+        if isinstance(n, bool) or not isinstance(n, int) or not 0 <= n <= MAX_BOUNDARY_POINTS:
+            raise ValueError(f"n must be an int between 0 and {MAX_BOUNDARY_POINTS}, got {n!r:.40}")
+        return [_xy(p) for p in self._shape.boundary_points(n)]
+
+    def __repr__(self) -> str:
+        shape = f"circle={self.circle}" if self.circle else f"polygon of {len(self.polygon or ())}"
+        return f"{type(self).__name__}(id={self.id}, {shape})"
+
+
+class RegionView(ShapeView):
+    """A region (read-only): a ShapeView plus ``name`` and ``forbidden`` (robots kept out).
+
+    Example:
+        pen = state.region(0); done = pen.contains(state.object(3).position)
+    """
+
+    __slots__ = ("forbidden", "name")
+
+    def __init__(self, region: Region) -> None:
+        super().__init__(region)
+        object.__setattr__(self, "name", str(region.name))
+        object.__setattr__(self, "forbidden", bool(region.forbidden))
+
+
+class ObstacleView(ShapeView):
+    """An obstacle (read-only ShapeView): robots and objects never enter it.
+
+    Example:
+        clear = all(o.distance(goal) > 0.3 for o in state.obstacles)
+    """
+
+    __slots__ = ()
+
+
+class ArenaView(_Frozen):
+    """The rectangular arena (read-only): ``xmin``, ``xmax``, ``ymin``, ``ymax``, ``width``,
+    ``height`` in metres.
+
+    Example:
+        centre = ((state.arena.xmin + state.arena.xmax) / 2, (state.arena.ymin + state.arena.ymax) / 2)
+    """
+
+    __slots__ = ("height", "width", "xmax", "xmin", "ymax", "ymin")
+
+    def __init__(self, xmin: float, xmax: float, ymin: float, ymax: float) -> None:
+        for name, v in (("xmin", xmin), ("xmax", xmax), ("ymin", ymin), ("ymax", ymax)):
+            object.__setattr__(self, name, float(v))
+        object.__setattr__(self, "width", float(xmax - xmin))
+        object.__setattr__(self, "height", float(ymax - ymin))
+
+    def contains(self, point: Sequence[float], margin: float = 0.0) -> bool:
+        """True if ``point`` is inside the arena, at least ``margin`` metres from every wall.
+
+        Args:
+            point: (x, y), metres.
+            margin: distance to keep from the walls, metres.
+
+        Returns:
+            Whether the point is inside.
+
+        Example:
+            ok = state.arena.contains(goal, margin=0.3)
+        """
+        x, y = _xy(point)
+        m = float(margin)
+        return self.xmin + m <= x <= self.xmax - m and self.ymin + m <= y <= self.ymax - m
+
+    def __repr__(self) -> str:
+        return f"Arena(x={self.xmin}..{self.xmax}, y={self.ymin}..{self.ymax})"

@@ -1,0 +1,206 @@
+"""The sandbox worker process: ``python -I -m lan2cb.sandbox.worker --progress-fd N``.
+
+Started by :class:`lan2cb.sandbox.client.Sandbox` with an empty environment, a fresh temporary
+working directory and only its pipes (plus the progress board) open. In order, it:
+
+1. imports everything it will need (json, numpy, shapely, pydantic, the behavior library);
+2. moves its protocol pipes to private descriptors (stdout then goes to stderr, so a stray print
+   can never corrupt the protocol) and reads the ``init`` message with the trusted world;
+3. builds the static scene and ``lib``, warms up lazy caches;
+4. hardens itself (:func:`lan2cb.sandbox.harden.harden`) and answers ``ready`` with the report;
+5. only then compiles and runs generated code, one JSON message at a time, until stdin closes.
+"""
+
+from __future__ import annotations
+
+import argparse
+import contextlib
+import mmap
+import os
+import sys
+import warnings
+from typing import Any
+
+import numpy  # noqa: F401  (imported before hardening)
+import shapely  # noqa: F401
+
+from ..world import world_from_data
+from .gate import GateError
+from .harden import harden
+from .library import build_lib
+from .protocol import PROGRESS_SIZE, decode, encode, encode_strict
+from .snapshot import Scene, StateView
+from .units import MAX_MESSAGE_CHARS, BudgetExceeded, Timer, Unit, UnitFault
+
+with contextlib.suppress(ImportError, RuntimeError, OSError):
+    # the seccomp binding must be imported (it runs ldconfig) before the worker is hardened
+    import pyseccomp  # noqa: F401
+
+
+class Progress:
+    """The worker's side of the progress board (see :mod:`.protocol`).
+
+    Args:
+        fd: the board's file descriptor (-1: a private buffer, for in-process use).
+
+    Example:
+        progress.mark(3)  # call 3 is starting
+    """
+
+    def __init__(self, fd: int) -> None:
+        self.map = mmap.mmap(fd, PROGRESS_SIZE) if fd >= 0 else bytearray(PROGRESS_SIZE)
+        self.cells = memoryview(self.map).cast("q")
+        self.seq = 0
+
+    def mark(self, index: int) -> None:
+        self.seq += 1
+        self.cells[1] = index
+        self.cells[0] = self.seq
+
+
+class Worker:
+    """The worker's state: scene, ``lib``, units; :meth:`handle` answers one message.
+
+    Args:
+        init: the ``init`` message (world, budget).
+        progress: the progress board.
+
+    Example:
+        reply = Worker(init, Progress(-1)).handle({"op": "memory", "id": "t1"})
+    """
+
+    def __init__(self, init: dict[str, Any], progress: Progress) -> None:
+        self.progress = progress
+        self.world = world_from_data(init["world"])
+        self.scene = Scene(self.world)
+        self.lib, self.lib_errors = build_lib()
+        self.timer = Timer(float(init.get("call_budget_s", 0.05)))
+        self.units: dict[str, Unit] = {}
+        _warm_up(self.scene)
+
+    def handle(self, msg: dict[str, Any]) -> bytes:
+        op = msg.get("op")
+        if op == "tick":
+            return self.tick(msg)
+        if op == "load":
+            return self.load(msg)
+        if op == "dry":
+            unit = self.units[msg["id"]]
+            state = StateView(self.scene, msg["state"])
+            self.progress.mark(0)
+            self.timer.begin_batch()
+            try:
+                text = unit.call(state, self.lib, self.timer, dry=True)
+            finally:
+                self.timer.end_batch()
+                self.progress.mark(-1)
+            return b'{"result":' + text + b"}\n"
+        if op == "memory":
+            unit = self.units[msg["id"]]
+            return b'{"ok":' + unit.last_memory + b"}\n"
+        if op == "unload":
+            self.units.pop(msg["id"], None)
+            return b'{"ok":true}\n'
+        return encode({"error": {"error": "protocol", "message": f"unknown op {op!r}"}})
+
+    def tick(self, msg: dict[str, Any]) -> bytes:
+        state = StateView(self.scene, msg["state"])
+        parts = []
+        self.timer.begin_batch()
+        try:
+            self.run_calls(state, msg["calls"], parts)
+        finally:
+            self.timer.end_batch()
+            self.progress.mark(-1)
+        return b'{"results":[' + b",".join(parts) + b"]}\n"
+
+    def run_calls(self, state: StateView, calls: list[str], parts: list[bytes]) -> None:
+        for index, unit_id in enumerate(calls):
+            unit = self.units.get(unit_id)
+            if unit is None:
+                parts.append(encode_strict({"error": "unknown", "message": f"no unit {unit_id!r}",
+                                            "line": None, "traceback": ""}))  # fmt: skip
+                continue
+            self.progress.mark(index)
+            parts.append(unit.call(state, self.lib, self.timer))
+
+    def load(self, msg: dict[str, Any]) -> bytes:
+        unit_id, kind = str(msg["id"]), str(msg["kind"])
+        self.units.pop(unit_id, None)
+        self.progress.mark(0)
+        try:
+            unit = Unit(unit_id, kind, str(msg["source"]), dict(msg.get("memory") or {}),
+                        self.timer, skip_gate=bool(msg.get("skip_gate", False)))  # fmt: skip
+        except GateError as exc:
+            problems = [{"line": p.line, "reason": p.reason} for p in exc.problems]
+            return encode({"error": {"error": "gate", "problems": problems}})
+        except (SyntaxError, ValueError, TypeError, UnitFault) as exc:
+            return encode({"error": {"error": "gate", "message": str(exc)[:MAX_MESSAGE_CHARS]}})
+        except (BudgetExceeded, MemoryError, RecursionError) as exc:
+            return encode({"error": {"error": "load", "message": type(exc).__name__}})
+        finally:
+            self.progress.mark(-1)
+        self.units[unit_id] = unit
+        return b'{"ok":true}\n'
+
+
+def _warm_up(scene: Scene) -> None:
+    """Compute lazy geometry caches while files can still be read."""
+    for view in scene.regions + scene.obstacles:
+        view.contains(view.centroid)
+        view.distance((scene.arena.xmin, scene.arena.ymin))
+        view.boundary_points(4)
+
+
+def _write_all(fd: int, data: bytes) -> None:
+    view = memoryview(data)
+    while view:
+        n = os.write(fd, view)
+        view = view[n:]
+
+
+def main(argv: list[str] | None = None) -> int:
+    """Run the worker until its input closes.
+
+    Args:
+        argv: command-line arguments (``--progress-fd N``); default ``sys.argv[1:]``.
+
+    Returns:
+        The exit status (0 on a clean end of input).
+
+    Example:
+        sys.exit(main())
+    """
+    parser = argparse.ArgumentParser(prog="lan2cb.sandbox.worker")
+    parser.add_argument("--progress-fd", type=int, default=-1)
+    args = parser.parse_args(argv)
+    warnings.simplefilter("ignore")
+    sys.dont_write_bytecode = True
+    in_fd, out_fd = os.dup(0), os.dup(1)
+    devnull = os.open(os.devnull, os.O_RDONLY)
+    os.dup2(devnull, 0)
+    os.close(devnull)
+    os.dup2(2, 1)
+    sys.stdout = sys.stderr
+    reader = os.fdopen(in_fd, "rb")
+    progress = Progress(args.progress_fd)
+    init = decode(reader.readline())
+    worker = Worker(init, progress)
+    report = harden(int(init.get("memory_limit_mb", 1024)))
+    report["lib_errors"] = worker.lib_errors
+    _write_all(out_fd, encode({"ready": report}))
+    while True:
+        line = reader.readline()
+        if not line:
+            return 0
+        try:
+            reply = worker.handle(decode(line))
+        except (KeyError, ValueError, TypeError) as exc:
+            reply = encode(
+                {"error": {"error": "protocol", "message": f"{type(exc).__name__}: {exc}"}}
+            )
+        _write_all(out_fd, reply)
+
+
+if __name__ == "__main__":
+    sys.exit(main())
