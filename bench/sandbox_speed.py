@@ -6,6 +6,10 @@ Cases:
   Target: < 200 microseconds.
 - ``tick_batch_10_units_20_robots``: the same on a 20-robot state (execute units drive more robots).
 - ``tick_batch_10_conditions``: 10 trivial condition units (pure sandbox overhead).
+- ``executive_<plan>``: wall time of a whole run of each example plan in ``examples/plans`` (no
+  GIF), microseconds.
+- ``executive_60s_6_robots``: wall time of a 60 s simulated, 6-robot mission at dt 0.05 (the
+  visit/gather/enclose plan with a mission unit that ends at t = 60 s). Target: under 2 s.
 - ``in_process_baseline``: the same 10 units compiled from the gated AST and called directly in
   this process on a prebuilt state (no process boundary, no JSON, no checks): the unit code's own
   cost, for comparison.
@@ -17,9 +21,14 @@ Run: ``.venv/bin/python bench/sandbox_speed.py``.
 
 from __future__ import annotations
 
+import tempfile
 import time
+from pathlib import Path
 from typing import Any
 
+from lan2cb.mission import load_mission
+from lan2cb.runtime.plan import Unit, load_plan
+from lan2cb.runtime.runfolder import execute, run_plan_folder
 from lan2cb.sandbox import Sandbox
 from lan2cb.sandbox.allowed import make_builtins
 from lan2cb.sandbox.gate import check_unit
@@ -136,6 +145,36 @@ def in_process(n_robots: int, repeats: int = 2000) -> float:
     return min(samples) * 1e6
 
 
+EXAMPLES = Path(__file__).resolve().parent.parent / "examples" / "plans"
+HOLD_ON = """
+def finished(state, memory):
+    return False
+"""
+SIXTY_SECONDS = """
+def mission_finished(state, memory):
+    return state.time >= 60.0
+"""
+
+
+def executive_runs() -> list[tuple[str, float]]:
+    """Wall time of every example plan, and of a 60 s six-robot mission, in microseconds."""
+    out = []
+    with tempfile.TemporaryDirectory() as tmp:
+        for folder in sorted(EXAMPLES.iterdir()):
+            outcome, _ = run_plan_folder(folder, Path(tmp) / folder.name, gif=False)
+            out.append((f"executive_{folder.name}", outcome.wall_s * 1e6))
+        root = EXAMPLES / "visit_gather_enclose"
+        plan = load_plan(root / "plan")
+        plan.add(Unit("mission_finished", "mission_finished", SIXTY_SECONDS))
+        # the enclosure is held until the end instead of finishing the tree
+        plan.add(Unit("node4.finished", "finished", HOLD_ON, 4))
+        mission = load_mission(root)
+        outcome, _ = execute(mission, plan, Path(tmp) / "sixty", gif=False, max_time=61.0)
+        assert outcome.sim_time >= 59.9, outcome.stop_reason
+        out.append(("executive_60s_6_robots", outcome.wall_s * 1e6))
+    return out
+
+
 def main() -> None:
     us6, hardening = time_ticks(6)
     print(f"case=tick_batch_10_units microseconds={us6:.1f}")
@@ -144,6 +183,8 @@ def main() -> None:
     usc, _ = time_ticks(6, conditions_only=True)
     print(f"case=tick_batch_10_conditions microseconds={usc:.1f}")
     print(f"case=in_process_baseline microseconds={in_process(6):.1f}")
+    for name, us in executive_runs():
+        print(f"case={name} microseconds={us:.0f}")
     keys = ("seccomp", "landlock", "no_new_privs", "uid")
     print("hardening " + " ".join(f"{k}={hardening.get(k)}" for k in keys) + f" orjson={FAST_JSON}")
 
