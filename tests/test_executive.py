@@ -100,7 +100,7 @@ def test_trigger_without_replanner_fails_the_task_and_the_sequence_goes_on(
             "def mission_finished(state, memory):\n    return False\n",
         )
     )
-    outcome, record = execute(mission(world), plan, tmp_path, gif=False, max_time=10.0)
+    _, record = execute(mission(world), plan, tmp_path, gif=False, max_time=10.0)
     statuses = record["final_statuses"]
     assert statuses == {"0": "Failure", "1": "Failure", "2": "Success"}
     assert record["stop_reason"] == "tree_done"
