@@ -64,3 +64,40 @@ class CoverageDisabledError(Lan2cbError, RuntimeError):
 
 class SimulatorSetupError(Lan2cbError, ValueError):
     """The simulator was built with an invalid option (e.g. ``record_every < 1``)."""
+
+
+class LLMError(Lan2cbError):
+    """An LLM call failed for good (after retries), or a provider was misused.
+
+    ``model`` is the provider's model label, ``stage`` the pipeline stage of the call (when known),
+    ``status`` the last HTTP status (when there was one). The message never contains a secret.
+    """
+
+    def __init__(
+        self,
+        message: str,
+        *,
+        model: str | None = None,
+        stage: str | None = None,
+        status: int | None = None,
+    ) -> None:
+        super().__init__(message)
+        self.model = model
+        self.stage = stage
+        self.status = status
+
+
+class LLMConfigError(LLMError):
+    """The LLM is configured wrongly: a bad model spec, a missing API key or endpoint variable."""
+
+
+class ScriptExhausted(LLMError):
+    """A scripted provider has no more responses for the requested stage."""
+
+
+class ReplayMismatch(LLMError):
+    """A replayed session does not match the calls the pipeline makes (stage or count)."""
+
+
+class BudgetExceeded(LLMError):
+    """The LLM budget (calls or cost) is spent; raised before the call that would exceed it."""

@@ -16,6 +16,7 @@ from typing import Any
 import pydantic
 
 from ..errors import Problem, ValidationError
+from ..jsontext import extract_object, json_error
 from ..world.io import problems_from_pydantic
 from .checks import check_structure
 from .model import Node
@@ -35,85 +36,7 @@ __all__ = [
     "tree_from_data",
 ]
 
-_FENCE = re.compile(r"```[ \t]*([A-Za-z0-9_-]*)[ \t]*\r?\n(.*?)(?:```|\Z)", re.DOTALL)
 _FIELDS = tuple(Node.model_fields)
-
-
-def _line_col(text: str, pos: int) -> tuple[int, int]:
-    """1-based (line, column) of offset ``pos`` in ``text``."""
-    line = text.count("\n", 0, pos) + 1
-    col = pos - (text.rfind("\n", 0, pos) + 1) + 1
-    return line, col
-
-
-def _excerpt(text: str, pos: int, width: int = 24) -> str:
-    """A short one-line piece of ``text`` around ``pos``."""
-    piece = text[max(0, pos - width) : pos + width]
-    return " ".join(piece.split())
-
-
-def _balanced_end(text: str, start: int, stop: int) -> int | None:
-    """Offset just past the bracket closing the one at ``start`` (searching up to ``stop``).
-
-    Brackets inside JSON strings (with backslash escapes) are ignored. None if it is never closed.
-    """
-    opener = text[start]
-    closer = "}" if opener == "{" else "]"
-    depth = 0
-    in_string = False
-    escaped = False
-    for i in range(start, stop):
-        ch = text[i]
-        if in_string:
-            if escaped:
-                escaped = False
-            elif ch == "\\":
-                escaped = True
-            elif ch == '"':
-                in_string = False
-        elif ch == '"':
-            in_string = True
-        elif ch == opener:
-            depth += 1
-        elif ch == closer:
-            depth -= 1
-            if depth == 0:
-                return i + 1
-    return None
-
-
-def _json_error(text: str, offset: int, err: json.JSONDecodeError) -> Problem:
-    line, col = _line_col(text, offset + err.pos)
-    near = _excerpt(text, offset + err.pos)
-    return Problem(f"line {line}, column {col}", f"invalid JSON: {err.msg}, near {near!r}")
-
-
-def _spans(text: str, opener: str, lo: int, hi: int) -> list[tuple[int, int | None]]:
-    """Top-level ``opener`` spans of ``text[lo:hi]`` as (start, end); end None if never closed."""
-    spans: list[tuple[int, int | None]] = []
-    i = text.find(opener, lo, hi)
-    while i != -1:
-        end = _balanced_end(text, i, hi)
-        spans.append((i, end))
-        if end is None:
-            break
-        i = text.find(opener, end, hi)
-    return spans
-
-
-def _not_in_array(text: str, lo: int, pos: int) -> Problem | None:
-    """A problem if the object at ``pos`` is an element of a JSON array that starts before it."""
-    for s, e in _spans(text, "[", lo, pos):
-        if e is not None:
-            continue
-        end = _balanced_end(text, s, len(text))
-        try:
-            value = json.loads(text[s:end]) if end is not None else None
-        except (json.JSONDecodeError, RecursionError):
-            value = None
-        if isinstance(value, list):
-            return Problem("", "expected one JSON object (the root node), got a JSON array")
-    return None
 
 
 def _tree_like(value: dict[str, Any]) -> bool:
@@ -121,52 +44,9 @@ def _tree_like(value: dict[str, Any]) -> bool:
     return "node_type" in value or (len(value) == 1 and next(iter(value)) in WRAPPER_KEYS)
 
 
-def _first_object(text: str, lo: int, hi: int) -> dict[str, Any] | Problem | None:
-    """The first top-level object in ``text[lo:hi]`` that parses as JSON and looks like a tree
-    (else the first that parses at all).
-
-    If none parses, the problem of the largest candidate (most likely the intended tree); None when
-    there is no ``{`` at all. Line and column numbers are relative to the whole ``text``.
-    """
-    best: tuple[int, Problem] | None = None
-    first: tuple[dict[str, Any], int] | None = None
-    for s, e in _spans(text, "{", lo, hi):
-        if e is None:
-            line, col = _line_col(text, s)
-            reason = "the JSON object opened here is never closed (is the response truncated?)"
-            problem, size = Problem(f"line {line}, column {col}", reason), hi - s
-        else:
-            try:
-                value = json.loads(text[s:e])
-            except json.JSONDecodeError as err:
-                problem, size = _json_error(text, s, err), e - s
-            except RecursionError:
-                problem, size = Problem("", "the JSON is nested too deeply"), e - s
-            else:
-                if isinstance(value, dict):
-                    if _tree_like(value):
-                        return _not_in_array(text, lo, s) or value
-                    first = first or (value, s)
-                continue
-        if best is None or size > best[0]:
-            best = (size, problem)
-    if first is not None:
-        return _not_in_array(text, lo, first[1]) or first[0]
-    return None if best is None else best[1]
-
-
 def _extract_object(text: str) -> dict[str, Any]:
     """The root object of an LLM response (see :func:`parse_tree`)."""
-    fences = list(_FENCE.finditer(text))
-    fences.sort(key=lambda m: m.group(1).lower() != "json")
-    regions = [(m.start(2), m.end(2)) for m in fences] + [(0, len(text))]
-    for lo, hi in regions:
-        found = _first_object(text, lo, hi)
-        if isinstance(found, dict):
-            return found
-        if isinstance(found, Problem):
-            raise ValidationError([found])
-    raise ValidationError([Problem("", "no JSON object found in the response")])
+    return extract_object(text, _tree_like, "the root node")
 
 
 def _depth(data: Any) -> int:
@@ -300,7 +180,7 @@ def load_tree(path: str | Path) -> Node:
         try:
             data = json.loads(text)
         except json.JSONDecodeError as err:
-            raise ValidationError([_json_error(text, 0, err)]) from None
+            raise ValidationError([json_error(text, 0, err)]) from None
         except RecursionError:
             raise ValidationError([Problem("", "the JSON is nested too deeply")]) from None
         return tree_from_data(data)

@@ -1,0 +1,251 @@
+"""A fake OpenAI-compatible chat-completions server for tests (stdlib only, loopback only).
+
+Serves ``POST /v1/chat/completions`` and Azure's
+``POST /openai/deployments/<deployment>/chat/completions`` from a queue of scripted replies, with
+fault injection per reply, and records every request it received::
+
+    with FakeOpenAI() as fake:
+        fake.add_reply(text="hello", usage=(100, 20))
+        fake.add_error(429, retry_after="3")
+        fake.add_fault("hang", seconds=2.0)
+        client = openai.OpenAI(base_url=fake.base_url, api_key="sk-x")
+        ...
+        assert fake.requests[0].body["model"] == "gpt-4.1"
+
+Faults: ``hang`` (sleep ``seconds`` before answering; ends early when the server closes),
+``drop`` (close the socket without any response), ``truncated`` (a 200 whose JSON body is cut in
+half, with a matching Content-Length). A reply with ``usage=None`` has no ``usage`` field. When the
+queue is empty the server answers HTTP 500 "fake server: no reply scripted". Tests import the
+``fake_openai`` fixture explicitly: ``from fake_openai import fake_openai``.
+"""
+
+from __future__ import annotations
+
+import contextlib
+import json
+import socket
+import threading
+from collections import deque
+from collections.abc import Iterator
+from dataclasses import dataclass, field
+from http.server import BaseHTTPRequestHandler, ThreadingHTTPServer
+from typing import Any
+from urllib.parse import urlsplit
+
+import pytest
+
+
+@dataclass
+class FakeReply:
+    """One scripted reply: a completion, an HTTP error, or a fault."""
+
+    text: str | None = "ok"
+    usage: tuple[int, ...] | None = (10, 5)  # (prompt, completion[, cached])
+    status: int = 200
+    headers: dict[str, str] = field(default_factory=dict)
+    fault: str | None = None  # "hang" | "drop" | "truncated"
+    seconds: float = 2.0
+    message: str | None = None
+    echo_auth: bool = False
+    finish_reason: str = "stop"
+    model: str | None = None
+
+
+@dataclass(frozen=True)
+class FakeRequest:
+    """One request the server received: path, lower-cased headers and the decoded JSON body."""
+
+    path: str
+    headers: dict[str, str]
+    body: dict[str, Any] | None
+
+
+def _completion(reply: FakeReply, body: dict[str, Any] | None, n: int) -> dict[str, Any]:
+    model = reply.model or (body or {}).get("model") or "fake-model"
+    out: dict[str, Any] = {
+        "id": f"chatcmpl-fake{n}",
+        "object": "chat.completion",
+        "created": 1_700_000_000 + n,
+        "model": model,
+        "choices": [
+            {
+                "index": 0,
+                "message": {"role": "assistant", "content": reply.text},
+                "finish_reason": reply.finish_reason,
+            }
+        ],
+    }
+    if reply.usage is not None:
+        prompt, completion = reply.usage[0], reply.usage[1]
+        cached = reply.usage[2] if len(reply.usage) > 2 else 0
+        out["usage"] = {
+            "prompt_tokens": prompt,
+            "completion_tokens": completion,
+            "total_tokens": prompt + completion,
+            "prompt_tokens_details": {"cached_tokens": cached},
+        }
+    return out
+
+
+class _Handler(BaseHTTPRequestHandler):
+    server: _Server
+    protocol_version = "HTTP/1.1"
+
+    def log_message(self, format: str, *args: Any) -> None:  # silence stderr
+        pass
+
+    def do_POST(self) -> None:
+        length = int(self.headers.get("Content-Length") or 0)
+        raw = self.rfile.read(length) if length else b""
+        try:
+            body = json.loads(raw) if raw else None
+        except json.JSONDecodeError:
+            body = None
+        headers = {k.lower(): v for k, v in self.headers.items()}
+        fake = self.server.fake
+        reply, n = fake._record(FakeRequest(self.path, headers, body))
+        route = urlsplit(self.path).path.rstrip("/")
+        if not (
+            route.endswith("/chat/completions")
+            and (route.startswith("/v1/") or route.startswith("/openai/deployments/"))
+        ):
+            self._json(404, {"error": {"message": f"no route {self.path}", "type": "not_found"}})
+            return
+        if reply is None:
+            self._json(500, {"error": {"message": "fake server: no reply scripted"}})
+            return
+        if reply.fault == "hang":
+            fake._closing.wait(reply.seconds)
+            self.close_connection = True
+            with contextlib.suppress(OSError):
+                self._json(200, _completion(reply, body, n))
+            return
+        if reply.fault == "drop":
+            self.close_connection = True
+            with contextlib.suppress(OSError):
+                self.connection.shutdown(socket.SHUT_RDWR)
+            return
+        if reply.fault == "truncated":
+            data = json.dumps(_completion(reply, body, n)).encode()
+            self._raw(200, data[: len(data) // 2], reply.headers)
+            return
+        if reply.status != 200:
+            message = reply.message or f"fake error {reply.status}"
+            if reply.echo_auth:
+                auth = headers.get("authorization") or headers.get("api-key") or ""
+                message = f"{message}; you sent Authorization: {auth}"
+            err = {"error": {"message": message, "type": "fake_error", "code": str(reply.status)}}
+            self._json(reply.status, err, reply.headers)
+            return
+        self._json(200, _completion(reply, body, n), reply.headers)
+
+    def _json(self, status: int, data: Any, headers: dict[str, str] | None = None) -> None:
+        self._raw(status, json.dumps(data).encode(), headers or {})
+
+    def _raw(self, status: int, data: bytes, headers: dict[str, str]) -> None:
+        self.send_response(status)
+        self.send_header("Content-Type", "application/json")
+        self.send_header("Content-Length", str(len(data)))
+        for k, v in headers.items():
+            self.send_header(k, v)
+        self.end_headers()
+        self.wfile.write(data)
+        self.wfile.flush()
+
+
+class _Server(ThreadingHTTPServer):
+    daemon_threads = True
+    allow_reuse_address = True
+    fake: FakeOpenAI
+
+
+class FakeOpenAI:
+    """The fake server; use as a context manager (starts on enter, stops on exit).
+
+    Attributes:
+        requests: every request received, in order.
+        base_url: ``http://127.0.0.1:<port>/v1`` (for ``openai.OpenAI(base_url=...)``).
+        root_url: ``http://127.0.0.1:<port>`` (an Azure endpoint).
+    """
+
+    def __init__(self) -> None:
+        self.requests: list[FakeRequest] = []
+        self._queue: deque[FakeReply] = deque()
+        self._lock = threading.Lock()
+        self._closing = threading.Event()
+        self._server: _Server | None = None
+        self._thread: threading.Thread | None = None
+        self.port = 0
+
+    @property
+    def root_url(self) -> str:
+        return f"http://127.0.0.1:{self.port}"
+
+    @property
+    def base_url(self) -> str:
+        return f"{self.root_url}/v1"
+
+    def add_reply(
+        self, text: str = "ok", usage: tuple[int, ...] | None = (10, 5), **kw: Any
+    ) -> None:
+        """Queue a completion with ``text`` and ``usage`` (prompt, completion[, cached]) or None."""
+        self._queue.append(FakeReply(text=text, usage=usage, **kw))
+
+    def add_error(
+        self,
+        status: int,
+        message: str | None = None,
+        *,
+        retry_after: str | None = None,
+        echo_auth: bool = False,
+        headers: dict[str, str] | None = None,
+    ) -> None:
+        """Queue an HTTP error reply (optionally with ``Retry-After`` and the echoed auth header)."""
+        h = dict(headers or {})
+        if retry_after is not None:
+            h["Retry-After"] = retry_after
+        self._queue.append(
+            FakeReply(status=status, message=message, headers=h, echo_auth=echo_auth)
+        )
+
+    def add_fault(self, fault: str, *, seconds: float = 2.0, text: str = "late") -> None:
+        """Queue a fault: ``hang`` (for ``seconds``), ``drop`` or ``truncated``."""
+        if fault not in ("hang", "drop", "truncated"):
+            raise ValueError(f"unknown fault {fault!r}")
+        self._queue.append(FakeReply(fault=fault, seconds=seconds, text=text))
+
+    @property
+    def pending(self) -> int:
+        """Number of scripted replies not served yet."""
+        return len(self._queue)
+
+    def _record(self, request: FakeRequest) -> tuple[FakeReply | None, int]:
+        with self._lock:
+            self.requests.append(request)
+            n = len(self.requests)
+            return (self._queue.popleft() if self._queue else None), n
+
+    def __enter__(self) -> FakeOpenAI:
+        self._server = _Server(("127.0.0.1", 0), _Handler)
+        self._server.fake = self
+        self.port = self._server.server_address[1]
+        self._thread = threading.Thread(
+            target=self._server.serve_forever, kwargs={"poll_interval": 0.05}, daemon=True
+        )
+        self._thread.start()
+        return self
+
+    def __exit__(self, *exc: object) -> None:
+        self._closing.set()
+        if self._server is not None:
+            self._server.shutdown()
+            self._server.server_close()
+        if self._thread is not None:
+            self._thread.join(timeout=5)
+
+
+@pytest.fixture
+def fake_openai() -> Iterator[FakeOpenAI]:
+    """A running :class:`FakeOpenAI` server, stopped after the test."""
+    with FakeOpenAI() as fake:
+        yield fake
