@@ -30,13 +30,17 @@ def _shape(s: Shaped) -> str:
 def describe_world(world: World) -> str:
     """The scene in a few lines per kind: arena, robots, objects (grouped), regions, obstacles."""
     a = world.arena
-    lines = [f"arena x {_num(a.xmin)}..{_num(a.xmax)}, y {_num(a.ymin)}..{_num(a.ymax)} m; dt {world.dt} s"]
+    lines = [
+        f"arena x {_num(a.xmin)}..{_num(a.xmax)}, y {_num(a.ymin)}..{_num(a.ymax)} m; dt {world.dt} s"
+    ]
     groups: dict[tuple, list[str]] = defaultdict(list)
     for r in world.robots:
         key = (r.kind, r.max_speed, r.radius)
         groups[key].append(f"{r.id}@{_pt(r.position)}")
     for (kind, speed, radius), items in groups.items():
-        lines.append(f"robots ({kind}, max {_num(speed)} m/s, radius {_num(radius)} m): " + ", ".join(items))
+        lines.append(
+            f"robots ({kind}, max {_num(speed)} m/s, radius {_num(radius)} m): " + ", ".join(items)
+        )
     objects: dict[tuple, list[str]] = defaultdict(list)
     for o in world.objects:
         objects[(o.kind, o.color)].append(f"{o.id}@{_pt(o.position)}")
@@ -67,5 +71,7 @@ def state_reference() -> str:
 
     parts = ["# The state argument (read-only)"]
     for cls in (StateView, RobotView, ObjectView, RegionView, ArenaView):
-        parts.append(render_member("state", cls.__name__, cls).replace("state.StateView", "state", 1))
+        parts.append(
+            render_member("state", cls.__name__, cls).replace("state.StateView", "state", 1)
+        )
     return "\n".join(parts)
