@@ -15,6 +15,7 @@ from rich.progress import BarColumn, Progress, TextColumn, TimeElapsedColumn
 
 from . import __version__
 from .errors import Lan2cbError, ValidationError
+from .mission import Mission
 from .world import load_world, world_json_schema
 
 app = typer.Typer(
@@ -178,7 +179,34 @@ def _default_out(name: str) -> Path:
 
 @app.command()
 def run(
-    mission: Annotated[Path, typer.Argument(help="A plan folder (mission.yaml + plan/).")],
+    mission: Annotated[
+        Path, typer.Argument(help="A mission folder, a mission.yaml, or a text file with --world.")
+    ],
+    model: Annotated[
+        str | None,
+        typer.Option(help="LLM, e.g. openai/gpt-4.1, ollama/llama3.1 (default: LAN2CB_MODEL)."),
+    ] = None,
+    base_url: Annotated[
+        str | None, typer.Option(help="OpenAI-compatible server URL (default: the preset's).")
+    ] = None,
+    world: Annotated[
+        Path | None, typer.Option(help="World file, for a plain-text mission.")
+    ] = None,
+    template: Annotated[
+        bool, typer.Option("--template/--no-template", help="Standardise with the expert template.")
+    ] = True,
+    faithful: Annotated[
+        bool, typer.Option(help="Let the LLM select ready nodes and update statuses (the paper).")
+    ] = False,
+    plan_only: Annotated[
+        bool,
+        typer.Option("--plan", help="Run the folder's hand-written plan/ even if an LLM is set."),
+    ] = False,
+    max_calls: Annotated[int | None, typer.Option(help="Stop after this many LLM calls.")] = None,
+    max_cost: Annotated[
+        float | None, typer.Option(help="Stop once this many USD are spent.")
+    ] = None,
+    max_repairs: Annotated[int, typer.Option(help="Repair rounds per LLM answer.")] = 2,
     out: Annotated[
         Path | None, typer.Option(help="Run folder (default: runs/<id>-<time>).")
     ] = None,
@@ -191,31 +219,81 @@ def run(
         int, typer.Option(help="Evaluate trigger and finish units every N ticks.")
     ] = 1,
 ) -> None:
-    """Run a mission's plan on the simulator and write a run folder."""
-    from .mission import load_mission, mission_path
+    """Run a mission: with an LLM, with its reference responses when no LLM is configured, or its
+    hand-written plan; writes a run folder."""
+    from .llm import ScriptedProvider, configured_model, make_provider
+    from .planner.pipeline import PipelineOptions, run_mission
     from .runtime.runfolder import run_plan_folder
 
     console = _out()
     try:
-        meta = load_mission(mission_path(mission if mission.is_dir() else mission.parent))
+        meta, root = _load_mission_arg(mission, world)
         target = out or _default_out(meta.id)
         limit = max_time or meta.limits.max_time
-        console.print(f"running the hand-written plan of {meta.id!r} (no LLM)", markup=False)
+        chosen = model or configured_model()
+        has_plan = root is not None and (root / "plan").is_dir()
+        reference = root / "reference.yaml" if root is not None else None
+        oracle = root / "oracle.py" if root is not None and (root / "oracle.py").is_file() else None
+        if plan_only or (chosen is None and has_plan):
+            if not has_plan:
+                raise Lan2cbError(f"{mission}: --plan needs a plan/ folder next to mission.yaml")
+            console.print(f"running the hand-written plan of {meta.id!r} (no LLM)", markup=False)
+            runner = lambda tick: run_plan_folder(  # noqa: E731
+                root, target, seed=seed, gif=gif, max_time=max_time,
+                condition_every=condition_every, on_tick=tick,
+            )  # fmt: skip
+        else:
+            if chosen is None:
+                if reference is None or not reference.is_file():
+                    raise Lan2cbError(
+                        f"{mission}: no LLM configured (--model, LAN2CB_MODEL or OPENAI_API_KEY) "
+                        "and the mission has no reference.yaml to replay"
+                    )
+                provider = ScriptedProvider(reference)
+                console.print(
+                    "No LLM configured: replaying the mission's reference responses "
+                    f"({reference}); these are fixtures, not a model's output.",
+                    markup=False,
+                )
+            else:
+                provider = make_provider(chosen, base_url=base_url)
+                console.print(f"planning {meta.id!r} with {provider.model}", markup=False)
+            options = PipelineOptions(template=template, faithful=faithful, max_repairs=max_repairs,
+                                      max_calls=max_calls, max_cost=max_cost)  # fmt: skip
+            runner = lambda tick: run_mission(  # noqa: E731
+                meta, provider, target, options=options, oracle=oracle, seed=seed, gif=gif,
+                max_time=max_time, on_tick=tick,
+            )  # fmt: skip
         with _progress(console) as progress:
             task = progress.add_task("running", total=limit)
-            outcome, record = run_plan_folder(
-                mission,
-                target,
-                seed=seed,
-                gif=gif,
-                max_time=max_time,
-                condition_every=condition_every,
-                on_tick=lambda t: progress.update(task, completed=t),
-            )
+            _, record = runner(lambda t: progress.update(task, completed=t))
     except Lan2cbError as exc:
         raise fail_bad_input(exc) from None
     _report(console, record, target)
-    raise typer.Exit(EXIT_OK if outcome.mission_finished else EXIT_FAILED)
+    ok = record["success"] if record.get("success") is not None else record["mission_finished"]
+    raise typer.Exit(EXIT_OK if ok else EXIT_FAILED)
+
+
+def _load_mission_arg(path: Path, world: Path | None) -> tuple[Mission, Path | None]:
+    """The mission a ``run`` argument names, and its folder (None for a plain-text mission)."""
+    from .mission import Mission, load_mission, mission_path
+
+    if path.suffix in (".txt", ".md") or (world is not None and path.is_file()):
+        if world is None:
+            raise Lan2cbError(f"{path}: a plain-text mission needs --world WORLD.yaml")
+        try:
+            text = path.read_text(encoding="utf-8")
+        except OSError as exc:
+            raise Lan2cbError(f"{path}: cannot read: {exc.strerror or exc}") from None
+        return Mission(id=path.stem, description=text.strip(), world=load_world(world)), None
+    mission = load_mission(mission_path(path))
+    return mission, mission_path(path).parent
+
+
+def _llm_replayer(run_dir: Path, out: Path, gif: bool) -> tuple:
+    from .planner.pipeline import replay_llm_run
+
+    return replay_llm_run(run_dir, out, gif=gif)
 
 
 def _report(console: Console, record: dict, target: Path) -> None:
@@ -227,6 +305,22 @@ def _report(console: Console, record: dict, target: Path) -> None:
         f"{record['wall_s']:.1f} s wall); faults {record['faults']}, replans {record['replans']}",
         markup=False,
     )
+    llm = record.get("llm") or {}
+    if llm.get("calls"):
+        cost = llm.get("cost_usd")
+        cost_text = "unknown cost" if cost is None else f"${cost:.4f}"
+        basis = f" ({llm['cost_basis']})" if llm.get("cost_basis") else ""
+        console.print(
+            f"LLM: {llm['calls']} calls, {llm['input_tokens']} input + {llm['output_tokens']} output "
+            f"tokens{' (estimated)' if llm.get('tokens_estimated') else ''}, {cost_text}{basis}; "
+            f"errors {llm['errors']}, repairs {llm['repairs']}",
+            markup=False,
+        )
+    if record.get("success") is not None:
+        console.print(
+            f"oracle: {'success' if record['success'] else 'failure'}: {record.get('verdict', '')}",
+            markup=False,
+        )
     console.print(f"run folder: {target}", markup=False)
 
 
@@ -241,7 +335,7 @@ def replay(
 
     console = _out()
     try:
-        report = replay_run(run_dir, out, gif=gif)
+        report = replay_run(run_dir, out, gif=gif, llm_replay=_llm_replayer)
     except Lan2cbError as exc:
         raise fail_bad_input(exc) from None
     if report.identical:

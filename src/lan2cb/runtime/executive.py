@@ -29,7 +29,7 @@ from ..bt import (
     start,
     validate_tree,
 )
-from ..errors import Lan2cbError
+from ..errors import BudgetExceeded, Lan2cbError
 from ..mission import Mission
 from ..sandbox import GateError, Sandbox
 from ..sandbox.results import CallResult
@@ -127,6 +127,9 @@ class Executive:
         condition_every: evaluate trigger/finish/mission units every this many ticks.
         sandbox: an existing sandbox to use (default: a new one, closed at the end).
         on_tick: called with the simulated time after every tick (progress display).
+        done_grace_s: stop this long after the tree is done if the mission unit never fires.
+        select_ready: which actions may start (default: the deterministic tree semantics).
+        apply_finish: the tree after an action finished (default: the deterministic semantics).
     """
 
     def __init__(
@@ -142,6 +145,8 @@ class Executive:
         sandbox: Sandbox | None = None,
         on_tick: Callable[[float], None] | None = None,
         done_grace_s: float = 2.0,
+        select_ready: Callable[[Node], list[Node]] | None = None,
+        apply_finish: Callable[[Node, int, bool], Node] | None = None,
     ) -> None:
         if condition_every < 1:
             raise Lan2cbError(f"condition_every must be at least 1, got {condition_every}")
@@ -153,6 +158,8 @@ class Executive:
         self.condition_every = condition_every
         self.on_tick = on_tick
         self.done_grace_s = done_grace_s
+        self.select_ready = select_ready or ready_actions
+        self.apply_finish = apply_finish or finish_action
         self.sim = Simulator(self.world, seed=seed)
         self.controller = Controller(self.world)
         self.shield = Shield(self.world)
@@ -182,7 +189,7 @@ class Executive:
 
     def _start_ready(self) -> None:
         """Start every ready action that is not running yet and deploy its units."""
-        fresh = [n for n in ready_actions(self.tree) if n.idx not in self._running]
+        fresh = [n for n in self.select_ready(self.tree) if n.idx not in self._running]
         if not fresh:
             return
         self.tree = start(self.tree, [n.idx for n in fresh])
@@ -264,6 +271,9 @@ class Executive:
                         break
                 if self.on_tick is not None:
                     self.on_tick(self.sim.time)
+        except BudgetExceeded as exc:
+            reason = "budget"
+            self._event("error", message=str(exc))
         except Lan2cbError as exc:
             reason = "error"
             self._event("error", message=str(exc))
@@ -347,7 +357,7 @@ class Executive:
             if current is None or current.status != "Running":
                 continue
             self._event("finish", node=node.idx, task=node.task_name)
-            self.tree = finish_action(self.tree, node.idx)
+            self.tree = self.apply_finish(self.tree, node.idx, True)
             changed = True
         if changed:
             self._sync_running()

@@ -18,8 +18,9 @@ import numpy as np
 import yaml
 
 from ..bt import Node, tree_from_data
-from ..errors import Problem, ValidationError
+from ..errors import Lan2cbError, Problem, ValidationError
 from ..mission import Mission, load_mission, mission_path
+from ..sandbox import Sandbox
 from ..sim import Trajectory
 from ..viz.animation import save_gif
 from ..world.io import world_to_data
@@ -45,6 +46,11 @@ def mission_to_data(mission: Mission) -> dict[str, Any]:
     data = mission.model_dump(mode="json", exclude={"world"}, exclude_none=True)
     data["world"] = world_to_data(mission.world)
     return data
+
+
+EMPTY_LLM: dict[str, Any] = {
+    "calls": 0, "input_tokens": 0, "output_tokens": 0, "cost_usd": 0.0, "errors": 0, "repairs": 0,
+}  # fmt: skip
 
 
 def result_record(mission: Mission, outcome: RunOutcome, **extra: Any) -> dict[str, Any]:
@@ -108,45 +114,99 @@ class RunFiles:
         return self.root / "plan"
 
 
+@dataclass
+class Setup:
+    """What the executive runs: a plan, where units of newly ready actions come from, the replanner
+    and (for ``--faithful``) LLM-driven tree bookkeeping."""
+
+    plan: Plan
+    units: UnitSource | None = None
+    replanner: Replanner | None = None
+    select_ready: Callable[[Node], list[Node]] | None = None
+    apply_finish: Callable[[Node, int, bool], Node] | None = None
+
+
+SetupFactory = Callable[[SessionLog, Sandbox], Setup]
+"""Builds the setup once the session log and the sandbox exist (the LLM stages log and dry-run)."""
+
+
+class SetupFailed(Lan2cbError):
+    """Preparing the run failed (an LLM that gave up, a budget spent before the run started)."""
+
+    def __init__(self, reason: str, message: str) -> None:
+        self.reason = reason
+        super().__init__(message)
+
+
 def execute(
     mission: Mission,
-    plan: Plan,
+    setup: Plan | Setup | SetupFactory,
     out: Path,
     *,
-    units: UnitSource | None = None,
-    replanner: Replanner | None = None,
     seed: int | None = None,
     gif: bool = True,
     condition_every: int = 1,
     max_time: float | None = None,
     on_tick: Callable[[float], None] | None = None,
-    extra: dict[str, Any] | None = None,
-) -> tuple[RunOutcome, dict[str, Any]]:
-    """Run ``plan`` for ``mission`` and write the run folder ``out``; returns the outcome and the
-    result record. The session log is written as the run goes, so a killed run leaves it readable."""
+    config: dict[str, Any] | None = None,
+    finalize: Callable[[RunOutcome | None, dict[str, Any]], None] | None = None,
+) -> tuple[RunOutcome | None, dict[str, Any]]:
+    """Run a mission into the run folder ``out``; returns the outcome (None if setup failed) and
+    the result record. The session log is written as the run goes, so a killed run leaves it
+    readable. ``finalize`` may add to the record (LLM usage, the oracle's verdict) before it is
+    written."""
     files = RunFiles(out)
     out.mkdir(parents=True, exist_ok=True)
     files.session.unlink(missing_ok=True)
     files.mission.write_text(
         yaml.safe_dump(mission_to_data(mission), sort_keys=False), encoding="utf-8"
     )
-    with SessionLog(files.session) as log:
-        log.write("config", seed=seed, condition_every=condition_every, max_time=max_time)
-        executive = Executive(
-            mission, plan, log, units=units, replanner=replanner, seed=seed,
-            condition_every=condition_every, on_tick=on_tick,
-        )  # fmt: skip
-        outcome = executive.run(max_time=max_time)
-    final = Plan(outcome.tree, {u.unit_id: u for u in outcome.deployed.values()})
-    final.save(files.plan)
-    traj = executive.sim.trajectory
-    traj.save(files.trajectory)
-    record = result_record(mission, outcome, seed=executive.sim.seed, **(extra or {}))
+    outcome: RunOutcome | None = None
+    with SessionLog(files.session) as log, Sandbox(mission.world) as sandbox:
+        log.write(
+            "config",
+            seed=seed,
+            condition_every=condition_every,
+            max_time=max_time,
+            **(config or {}),
+        )
+        try:
+            if isinstance(setup, Plan):
+                ready = Setup(setup)
+            else:
+                ready = setup(log, sandbox) if callable(setup) else setup
+        except SetupFailed as exc:
+            log.write("error", message=str(exc), reason=exc.reason)
+            record = failed_record(mission, exc.reason, str(exc))
+        else:
+            executive = Executive(
+                mission, ready.plan, log, units=ready.units, replanner=ready.replanner, seed=seed,
+                condition_every=condition_every, on_tick=on_tick, sandbox=sandbox,
+                select_ready=ready.select_ready, apply_finish=ready.apply_finish,
+            )  # fmt: skip
+            outcome = executive.run(max_time=max_time)
+            final = Plan(outcome.tree, {u.unit_id: u for u in outcome.deployed.values()})
+            final.save(files.plan)
+            traj = executive.sim.trajectory
+            traj.save(files.trajectory)
+            record = result_record(mission, outcome, seed=executive.sim.seed)
+            if gif:
+                save_gif(mission.world, traj.times, traj.robots, traj.objects, files.gif,
+                         outcome.timeline, title=mission.id)  # fmt: skip
+        if finalize is not None:
+            finalize(outcome, record)
     files.result.write_text(json.dumps(record, indent=2) + "\n", encoding="utf-8")
-    if gif:
-        save_gif(mission.world, traj.times, traj.robots, traj.objects, files.gif, outcome.timeline,
-                 title=mission.id)  # fmt: skip
     return outcome, record
+
+
+def failed_record(mission: Mission, reason: str, message: str) -> dict[str, Any]:
+    """The result record of a run that could not start."""
+    return {
+        "mission": mission.id, "model": None, "template": None, "success": False,
+        "mission_finished": False, "stop_reason": reason, "message": message, "sim_time_s": 0.0,
+        "ticks": 0, "wall_s": 0.0, "llm": dict(EMPTY_LLM), "faults": 0, "gate_failures": 0,
+        "replans": 0, "shield": {}, "final_statuses": {},
+    }  # fmt: skip
 
 
 def run_plan_folder(
@@ -163,7 +223,9 @@ def run_plan_folder(
     plan = load_plan(plan_dir)
     replans = plan_dir / "replans"
     replanner = FixtureReplanner(replans) if replans.is_dir() else None
-    return execute(mission, plan, out, replanner=replanner, **options)
+    return execute(
+        mission, Setup(plan, replanner=replanner), out, config={"mode": "plan"}, **options
+    )
 
 
 class RecordedUnits:
@@ -213,12 +275,23 @@ class ReplayReport:
     identical: bool
     ticks: int
     first_difference: int | None
-    outcome: RunOutcome
+    outcome: RunOutcome | None
     record: dict[str, Any]
 
 
-def replay(run_dir: str | Path, out: Path | None = None, *, gif: bool = False) -> ReplayReport:
-    """Re-run a recorded run from its folder with no LLM and compare the trajectories."""
+def replay(
+    run_dir: str | Path,
+    out: Path | None = None,
+    *,
+    gif: bool = False,
+    llm_replay: Callable[[Path, Path, bool], tuple[RunOutcome | None, dict[str, Any]]]
+    | None = None,
+) -> ReplayReport:
+    """Re-run a recorded run from its folder with no LLM and compare the trajectories.
+
+    A run of a fixed plan is re-run from the units it deployed; an LLM run is re-run by
+    ``llm_replay`` (the planner's pipeline with the recorded answers), so token counts reproduce too.
+    """
     files = RunFiles(Path(run_dir))
     for needed in (files.session, files.mission, files.trajectory):
         if not needed.is_file():
@@ -232,18 +305,27 @@ def replay(run_dir: str | Path, out: Path | None = None, *, gif: bool = False) -
         raise ValidationError(
             [Problem("", "the session log has no run_start event", str(files.session))]
         )
+    target = out or files.root / "replay"
+    if config.get("mode") == "llm" and llm_replay is not None:
+        outcome, record = llm_replay(files.root, target, gif)
+        return _compare(files, target, outcome, record)
     mission = load_mission(files.mission)
     units = RecordedUnits(events)
     mission_unit = units.take("mission_finished")
     plan = Plan(tree_from_data(start["tree"]))
     if mission_unit is not None:
         plan.add(mission_unit)
-    target = out or files.root / "replay"
     outcome, record = execute(
-        mission, plan, target, units=units, replanner=RecordedReplanner(events),
+        mission, Setup(plan, units=units, replanner=RecordedReplanner(events)), target,
         seed=start.get("seed"), gif=gif, condition_every=config.get("condition_every", 1),
-        max_time=config.get("max_time"),
+        max_time=config.get("max_time"), config={"mode": "plan"},
     )  # fmt: skip
+    return _compare(files, target, outcome, record)
+
+
+def _compare(
+    files: RunFiles, target: Path, outcome: RunOutcome | None, record: dict[str, Any]
+) -> ReplayReport:
     recorded = Trajectory.load(files.trajectory)
     fresh = Trajectory.load(RunFiles(target).trajectory)
     first = _first_difference(recorded, fresh)

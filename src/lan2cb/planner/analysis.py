@@ -1,0 +1,150 @@
+"""Mission analysis: standardise the mission with the expert template (optional), analyse the
+dependencies of its atomic tasks, and build the behavior tree, validated against the world."""
+
+from __future__ import annotations
+
+import json
+from dataclasses import dataclass, field
+from typing import Any
+
+from ..bt import Node, check_tree, parse_tree, render_text
+from ..errors import Problem, ValidationError
+from ..jsontext import extract_object
+from ..mission import Mission
+from ..prompts import describe_world, expert_template
+from .dialogue import Dialogue
+
+
+@dataclass
+class Analysis:
+    """What mission analysis produced: the text the later stages read, the dependency analysis
+    (tasks and edges) and the behavior tree."""
+
+    mission_text: str
+    dependencies: dict[str, Any]
+    tree: Node
+    standardised: bool = False
+    history: list[dict[str, Any]] = field(default_factory=list)
+
+
+def parse_dependencies(text: str) -> dict[str, Any]:
+    """The dependency analysis JSON: ``{"tasks": [{"id", "description", ...}], "dependencies":
+    [{"task", "after"}]}``; raises ValidationError with precise reasons."""
+    data = extract_object(text, lambda v: "tasks" in v, "the dependency analysis")
+    problems: list[Problem] = []
+    tasks = data.get("tasks")
+    if not isinstance(tasks, list) or not tasks:
+        problems.append(Problem("tasks", "must be a non-empty list of tasks"))
+        tasks = []
+    ids = set()
+    for i, task in enumerate(tasks):
+        if not isinstance(task, dict) or not isinstance(task.get("id"), int):
+            problems.append(Problem(f"tasks[{i}]", "each task needs an integer 'id'"))
+            continue
+        if task["id"] in ids:
+            problems.append(Problem(f"tasks[{i}].id", f"duplicate task id {task['id']}"))
+        ids.add(task["id"])
+    edges = data.get("dependencies", [])
+    if not isinstance(edges, list):
+        problems.append(Problem("dependencies", "must be a list"))
+        edges = []
+    for i, edge in enumerate(edges):
+        if not isinstance(edge, dict):
+            problems.append(Problem(f"dependencies[{i}]", "must be an object {task, after}"))
+            continue
+        refs = [edge.get("task"), *(edge.get("after") or [])]
+        for ref in refs:
+            if ref not in ids:
+                problems.append(Problem(f"dependencies[{i}]", f"unknown task id {ref!r}"))
+    if problems:
+        raise ValidationError(problems)
+    return {"tasks": tasks, "dependencies": edges}
+
+
+class MissionAnalyst:
+    """Runs the analysis stages for one mission.
+
+    Args:
+        dialogue: the LLM dialogue (requests, repairs, counts).
+        mission: the mission and its world.
+        template: standardise with the expert template first (False: the paper's ablation).
+    """
+
+    def __init__(self, dialogue: Dialogue, mission: Mission, *, template: bool = True) -> None:
+        self.dialogue = dialogue
+        self.mission = mission
+        self.template = template
+        self.world_text = describe_world(mission.world)
+        self.system = dialogue.prompts.render("system")
+
+    def _ask(self, stage: str, user: str, accept: Any, **kw: Any) -> Any:
+        return self.dialogue.ask(stage, self.dialogue.messages(self.system, user), accept, **kw)
+
+    def standardise(self) -> str:
+        """The mission rewritten in the expert template's form."""
+        user = self.dialogue.prompts.render(
+            "standardise",
+            template=expert_template(),
+            world=self.world_text,
+            mission=self.mission.description,
+        )
+
+        def accept(text: str) -> str:
+            if "[1]" not in text:
+                raise ValidationError(
+                    [Problem("", "the tasks must be numbered [1], [2], ... as in the template")]
+                )
+            return text.strip()
+
+        return self._ask("standardise", user, accept)
+
+    def dependencies(self, mission_text: str) -> dict[str, Any]:
+        user = self.dialogue.prompts.render(
+            "dependencies", world=self.world_text, mission=mission_text
+        )
+        return self._ask("dependencies", user, parse_dependencies)
+
+    def accept_tree(self, text: str) -> Node:
+        tree = parse_tree(text)
+        problems = check_tree(tree, self.mission.world)
+        if problems:
+            raise ValidationError(problems)
+        return tree
+
+    def tree(self, mission_text: str, dependencies: dict[str, Any], finished: str = "") -> Node:
+        user = self.dialogue.prompts.render(
+            "tree",
+            world=self.world_text,
+            mission=mission_text,
+            dependencies=json.dumps(dependencies),
+            finished=finished,
+        )
+        return self._ask("tree", user, self.accept_tree)
+
+    def analyse(self) -> Analysis:
+        """Standardise (unless disabled), analyse dependencies, build the tree."""
+        text = self.standardise() if self.template else self.mission.description
+        deps = self.dependencies(text)
+        tree = self.tree(text, deps)
+        return Analysis(text, deps, tree, standardised=self.template)
+
+    def replan(self, analysis: Analysis, tree: Node, node: Node) -> Node:
+        """After the trigger of ``node`` fired: update the dependency analysis, build a new tree."""
+        user = self.dialogue.prompts.render(
+            "replan",
+            task=f"{node.idx} ({node.task_name})",
+            trigger=node.trigger_condition or "its trigger condition",
+            mission=analysis.mission_text,
+            dependencies=json.dumps(analysis.dependencies),
+            tree=render_text(tree, details=True),
+        )
+        deps = self._ask("replan", user, parse_dependencies, meta={"node": node.idx})
+        finished = "\n".join(
+            f"[{n.idx}] {n.node_type} '{n.task_name}': {n.status}"
+            for n in tree.iter_nodes()
+            if n.status in ("Success", "Failure") and n.idx != node.idx
+        )
+        new_tree = self.tree(analysis.mission_text, deps, finished=finished)
+        analysis.history.append({"trigger": node.idx, "dependencies": deps})
+        analysis.dependencies = deps
+        return new_tree

@@ -1,0 +1,194 @@
+"""Code generation: the mission-finish unit once, and the execute / trigger / finished units of the
+actions that become ready. Every unit passes the gate and a dry run on the current state in the
+sandbox before it is deployed; a failure goes back to the LLM (gate message or traceback), with a
+bounded number of repairs, and counts as an error."""
+
+from __future__ import annotations
+
+import json
+import re
+from dataclasses import dataclass
+from typing import Any
+
+from ..behaviors.knowledge import knowledge_base_compact
+from ..bt import Node, render_text
+from ..errors import Lan2cbError
+from ..llm import Message, Request
+from ..prompts import state_reference
+from ..runtime.plan import MISSION_UNIT, Unit, unit_id
+from ..sandbox import GateError, Sandbox
+from .dialogue import Dialogue, RepairFailed
+
+_BLOCK = re.compile(r"```[ \t]*(?:python|py)?[ \t]*\r?\n(.*?)```", re.DOTALL | re.IGNORECASE)
+_HEADER = re.compile(
+    r"^\s*#\s*node\s+(\d+)\s+(execute|trigger|finished)\b", re.IGNORECASE | re.MULTILINE
+)
+_DEF = re.compile(r"^def\s+(execute|trigger|finished|mission_finished)\s*\(", re.MULTILINE)
+NODE_FIELDS = ("idx", "task_name", "action_type", "robot_ids", "object_ids", "region_ids", "points",
+               "constraints", "trigger_condition", "finish_condition", "hints")  # fmt: skip
+
+
+@dataclass(frozen=True)
+class Block:
+    """One code block of a reply: the node and kind it claims, and its source."""
+
+    node: int | None
+    kind: str
+    source: str
+
+
+def code_blocks(text: str) -> list[Block]:
+    """The fenced Python blocks of a reply (or the whole reply when it has none), each with the
+    kind its ``def`` names and the node its ``# node <idx> <kind>`` header names."""
+    bodies = [m.group(1) for m in _BLOCK.finditer(text)] or [text]
+    blocks = []
+    for body in bodies:
+        found = _DEF.search(body)
+        if found is None:
+            continue
+        header = _HEADER.search(body)
+        node = int(header.group(1)) if header else None
+        blocks.append(Block(node, found.group(1), body.strip() + "\n"))
+    return blocks
+
+
+def node_brief(node: Node) -> str:
+    """The fields of an action node the code needs, as one JSON line."""
+    data = node.to_data()
+    return json.dumps(
+        {k: data[k] for k in NODE_FIELDS if k in data and data[k] not in ("", [], None)}
+    )
+
+
+class CodeGenerator:
+    """Generates, checks and repairs code units; a :class:`~lan2cb.runtime.executive.UnitSource`.
+
+    Args:
+        dialogue: the LLM dialogue.
+        mission_text: the (standardised) mission text.
+        world_text: the compact world description.
+        sandbox: where units are gated, loaded and dry-run.
+    """
+
+    def __init__(
+        self, dialogue: Dialogue, mission_text: str, world_text: str, sandbox: Sandbox
+    ) -> None:
+        self.dialogue = dialogue
+        self.mission_text = mission_text
+        self.world_text = world_text
+        self.sandbox = sandbox
+        self.system = dialogue.prompts.render(
+            "code_system",
+            state_reference=state_reference(),
+            knowledge_base=knowledge_base_compact(),
+        )
+        self.system_conditions = dialogue.prompts.render(
+            "code_system", state_reference=state_reference(), knowledge_base=""
+        )
+
+    # -- checking ----------------------------------------------------------------------------
+    def check(self, unit: Unit, state: dict[str, Any], robot_ids: list[int] | None) -> str:
+        """Gate, load and dry-run ``unit``; the problem text, or "" when it is fine (left loaded)."""
+        try:
+            self.sandbox.load(unit.unit_id, unit.kind, unit.source, robot_ids)
+        except GateError as exc:
+            return f"the code was rejected before running:\n{exc}"
+        result = self.sandbox.dry_run(unit.unit_id, state)
+        if not result.ok:
+            self.sandbox.unload(unit.unit_id)
+            return f"running it on the current state failed:\n{result.describe()}"
+        return ""
+
+    # -- the mission unit ---------------------------------------------------------------------
+    def mission_unit(self, state: dict[str, Any]) -> Unit:
+        """The mission-finish unit, checked (generated once per mission)."""
+        user = self.dialogue.prompts.render(
+            "mission_code", world=self.world_text, mission=self.mission_text
+        )
+        units = self._generate(
+            "mission_code", self.system_conditions, user, [(None, "mission_finished", None)], state
+        )
+        return units[MISSION_UNIT]
+
+    # -- action units -------------------------------------------------------------------------
+    def units_for(self, tree: Node, nodes: list[Node], state: dict[str, Any]) -> list[Unit]:
+        """Execute, trigger (when the node has a trigger) and finished units for ``nodes``."""
+        wanted: list[tuple[int | None, str, list[int] | None]] = []
+        for node in nodes:
+            wanted.append((node.idx, "execute", list(node.robot_ids)))
+            if node.trigger_condition:
+                wanted.append((node.idx, "trigger", None))
+            wanted.append((node.idx, "finished", None))
+        user = self.dialogue.prompts.render(
+            "code",
+            world=self.world_text,
+            mission=self.mission_text,
+            tree=render_text(tree, details=True),
+            nodes=[node_brief(n) for n in nodes],
+        )
+        units = self._generate(
+            "code", self.system, user, wanted, state, meta={"nodes": [n.idx for n in nodes]}
+        )
+        return list(units.values())
+
+    def _repair_text(self, uid: str, source: str, error: str) -> str:
+        node, _, kind = uid.partition(".")
+        return self.dialogue.prompts.render(
+            "repair_code",
+            source=source or "(missing)",
+            error=error,
+            node=node.removeprefix("node") if kind else "",
+            kind=kind or uid,
+        )
+
+    def _generate(
+        self,
+        stage: str,
+        system: str,
+        user: str,
+        wanted: list[tuple[int | None, str, list[int] | None]],
+        state: dict[str, Any],
+        meta: dict[str, Any] | None = None,
+    ) -> dict[str, Unit]:
+        robots = {unit_id(n, k): r for n, k, r in wanted}  # type: ignore[arg-type]
+        good: dict[str, Unit] = {}
+        bad: dict[str, tuple[str, str]] = {}
+        history = self.dialogue.messages(system, user)
+        single = wanted[0][0] if len({n for n, _, _ in wanted}) == 1 else None
+        for attempt in range(self.dialogue.max_repairs + 1):
+            request = Request(stage if attempt == 0 else f"repair_{stage}", tuple(history),
+                              meta={**(meta or {}), "attempt": attempt})  # fmt: skip
+            text = self.dialogue.llm.complete(request).text
+            for block in code_blocks(text):
+                node = block.node if block.node is not None else single
+                if block.kind == "mission_finished":
+                    node = None
+                uid = unit_id(node, block.kind)  # type: ignore[arg-type]
+                if uid not in robots or uid in good:
+                    continue
+                unit = Unit(uid, block.kind, block.source, node)  # type: ignore[arg-type]
+                problem = self.check(unit, state, robots[uid])
+                if problem:
+                    bad[uid] = (block.source, problem)
+                else:
+                    good[uid] = unit
+                    bad.pop(uid, None)
+            for uid in robots:
+                if uid not in good and uid not in bad:
+                    bad[uid] = ("", "this unit is missing from the reply")
+            if not bad:
+                return good
+            self.dialogue.stats.errors += len(bad)
+            if attempt == self.dialogue.max_repairs:
+                details = "; ".join(
+                    f"{uid}: {why.splitlines()[0]}" for uid, (_, why) in bad.items()
+                )
+                raise RepairFailed(
+                    f"{stage}: code still failing after {attempt} repairs: {details}"
+                )
+            self.dialogue.stats.repairs += 1
+            feedback = "\n\n".join(
+                self._repair_text(uid, src, why) for uid, (src, why) in bad.items()
+            )
+            history += [Message("assistant", text), Message("user", feedback)]
+        raise Lan2cbError("unreachable")
