@@ -176,9 +176,12 @@ def test_validate_reports_bad_units_and_trees(tmp_path: Path) -> None:
     assert f"{root / 'plan' / 'node2_finished.py'}: line 1: an import (import os)" in err
 
 
-def test_run_without_plan_folder_is_bad_input(tmp_path: Path) -> None:
+def test_run_without_plan_or_llm_is_bad_input(tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:
+    monkeypatch.delenv("OPENAI_API_KEY", raising=False)
+    monkeypatch.delenv("LAN2CB_MODEL", raising=False)
     root = copy_plan(tmp_path)
     shutil.rmtree(root / "plan")
     result = runner.invoke(app, ["run", str(root), "--out", str(tmp_path / "o")])
     assert result.exit_code == 2
-    assert "no plan/ folder next to mission.yaml" in result.stderr
+    assert "no LLM configured (--model, LAN2CB_MODEL or OPENAI_API_KEY)" in result.stderr
+    assert "no reference.yaml to replay" in result.stderr
