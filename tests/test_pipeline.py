@@ -1,0 +1,199 @@
+"""The LLM pipeline end to end: every dataset mission offline (reference responses), with and without
+the template and in faithful mode; the same missions through the real openai SDK against the fake
+server, with the same outcome and token counts; faults survived or ending cleanly."""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+import pytest
+from typer.testing import CliRunner
+
+from fake_openai import FakeOpenAI
+from lan2cb.cli import app
+from lan2cb.llm import ScriptedProvider, make_provider
+from lan2cb.mission import load_mission
+from lan2cb.planner.pipeline import run_mission
+from lan2cb.runtime.session import read_session
+
+DATASET = Path(__file__).resolve().parent.parent / "data" / "missions"
+MISSIONS = sorted(p.name for p in DATASET.iterdir() if (p / "mission.yaml").is_file())
+runner = CliRunner()
+
+
+def result_of(out: Path) -> dict:
+    return json.loads((out / "result.json").read_text())
+
+
+@pytest.fixture(autouse=True)
+def no_llm_configured(monkeypatch: pytest.MonkeyPatch) -> None:
+    for name in ("OPENAI_API_KEY", "LAN2CB_MODEL", "LAN2CB_BASE_URL", "LAN2CB_API_KEY"):
+        monkeypatch.delenv(name, raising=False)
+
+
+@pytest.mark.parametrize(
+    "flags", [[], ["--no-template"], ["--faithful"]], ids=["template", "no-template", "faithful"]
+)
+@pytest.mark.parametrize("mission", MISSIONS)
+def test_mission_succeeds_offline(mission: str, flags: list[str], tmp_path: Path) -> None:
+    result = runner.invoke(
+        app, ["run", str(DATASET / mission), "--out", str(tmp_path), "--no-gif", *flags]
+    )
+    assert result.exit_code == 0, result.output
+    assert "No LLM configured: replaying the mission's reference responses" in result.output
+    record = result_of(tmp_path)
+    assert record["success"] is True, record.get("verdict")
+    llm = record["llm"]
+    assert llm["calls"] >= 5 and llm["input_tokens"] > 1000 and llm["output_tokens"] > 100
+    assert llm["cost_usd"] > 0 and "reference" in llm["cost_basis"]
+    assert record["template"] is ("--no-template" not in flags)
+    stages = set(llm["by_stage"])
+    assert ("standardise" in stages) is ("--no-template" not in flags)
+    assert ("ready" in stages) is ("--faithful" in flags)
+    exchanges = [e for e in read_session(tmp_path / "session.jsonl") if e["event"] == "llm"]
+    assert len(exchanges) == llm["calls"]
+
+
+def reference_exchanges(mission: str, tmp_path: Path) -> list[dict]:
+    """The exchanges of an offline run (stage, reply text, usage), in call order."""
+    out = tmp_path / "reference"
+    run_mission(
+        load_mission(DATASET / mission),
+        ScriptedProvider(DATASET / mission / "reference.yaml"),
+        out,
+        gif=False,
+    )
+    return [e for e in read_session(out / "session.jsonl") if e["event"] == "llm"]
+
+
+def live_provider(fake: FakeOpenAI, **kw: object):
+    return make_provider(
+        "openai/gpt-4.1", base_url=fake.base_url, timeout_s=kw.pop("timeout_s", 5.0),
+        sleep=lambda _s: None, env={"OPENAI_API_KEY": "sk-test-key"}, **kw,
+    )  # fmt: skip
+
+
+@pytest.mark.parametrize("mission", MISSIONS)
+def test_live_provider_through_the_openai_sdk_matches_the_reference(
+    mission: str, tmp_path: Path
+) -> None:
+    exchanges = reference_exchanges(mission, tmp_path)
+    with FakeOpenAI() as fake:
+        for e in exchanges:
+            u = e["response"]["usage"]
+            fake.add_reply(e["response"]["text"], usage=(u["input_tokens"], u["output_tokens"]))
+        _, record = run_mission(
+            load_mission(DATASET / mission), live_provider(fake), tmp_path / "live",
+            oracle=DATASET / mission / "oracle.py", gif=False,
+        )  # fmt: skip
+        assert fake.pending == 0
+        assert fake.requests[0].body["model"] == "gpt-4.1"
+    reference = result_of(tmp_path / "reference")
+    assert record["success"] is True
+    assert record["ticks"] == reference["ticks"]
+    assert record["final_statuses"] == reference["final_statuses"]
+    assert record["llm"]["input_tokens"] == reference["llm"]["input_tokens"]
+    assert record["llm"]["output_tokens"] == reference["llm"]["output_tokens"]
+    assert record["llm"]["tokens_estimated"] is False
+    assert record["model"] == "openai/gpt-4.1"
+
+
+def serve(fake: FakeOpenAI, exchanges: list[dict], *, before: dict[int, list] | None = None,
+          replace: dict[int, list[str]] | None = None) -> None:  # fmt: skip
+    """Queue the reference replies; ``before[i]`` faults go before reply i, ``replace[i]`` texts
+    are served instead of... before reply i (bad answers the pipeline must repair)."""
+    for i, e in enumerate(exchanges):
+        for fault in (before or {}).get(i, []):
+            kind, *args = fault
+            if kind == "error":
+                fake.add_error(args[0], retry_after=args[1] if len(args) > 1 else None)
+            else:
+                fake.add_fault(kind, seconds=1.5)
+        for bad in (replace or {}).get(i, []):
+            fake.add_reply(bad, usage=(100, 50))
+        fake.add_reply(e["response"]["text"], usage=(100, 50))
+
+
+def test_transport_faults_are_survived(tmp_path: Path) -> None:
+    mission = MISSIONS[0]
+    exchanges = reference_exchanges(mission, tmp_path)
+    faults = {
+        0: [("error", 429, "2")],
+        1: [("error", 500)],
+        2: [("hang",)],
+        3: [("drop",)],
+        4: [("truncated",)],
+    }
+    with FakeOpenAI() as fake:
+        serve(fake, exchanges, before=faults)
+        _, record = run_mission(
+            load_mission(DATASET / mission), live_provider(fake, timeout_s=0.5), tmp_path / "live",
+            oracle=DATASET / mission / "oracle.py", gif=False,
+        )  # fmt: skip
+        assert fake.pending == 0
+    assert record["success"] is True
+    assert record["llm"]["calls"] == len(exchanges)
+
+
+def test_bad_answers_are_repaired_and_counted(tmp_path: Path) -> None:
+    mission = MISSIONS[0]
+    exchanges = reference_exchanges(mission, tmp_path)
+    stages = [e["stage"] for e in exchanges]
+    tree_at, code_at = stages.index("tree"), stages.index("code")
+    no_compile = "```python\n# node 2 execute\ndef execute(state, lib, memory)\n    return {}\n```"
+    raises = "```python\n# node 2 execute\ndef execute(state, lib, memory):\n    return {0: lib.commands.go_to(state.region(9).centroid)}\n```"
+    replace = {
+        tree_at: ["I would build a sequence of two parallel tasks, as follows."],
+        code_at: [no_compile, raises],
+    }
+    with FakeOpenAI() as fake:
+        serve(fake, exchanges, replace=replace)
+        _, record = run_mission(
+            load_mission(DATASET / mission), live_provider(fake), tmp_path / "live",
+            oracle=DATASET / mission / "oracle.py", gif=False,
+        )  # fmt: skip
+    assert record["success"] is True
+    # the prose tree, and the code reply that failed to compile (all four units count: the reply
+    # lacked three of them), then the unit that raised in the dry run
+    assert record["llm"]["repairs"] == 3
+    assert record["llm"]["errors"] >= 3
+    events = list(read_session(tmp_path / "live" / "session.jsonl"))
+    repair_stages = [
+        e["stage"] for e in events if e["event"] == "llm" and e["stage"].startswith("repair_")
+    ]
+    assert repair_stages == ["repair_tree", "repair_code", "repair_code"]
+    repair_prompts = [
+        e["request"]["messages"][-1]["content"]
+        for e in events
+        if e["event"] == "llm" and e["stage"] == "repair_code"
+    ]
+    assert "line 2" in repair_prompts[0] and "KeyError" in repair_prompts[1]
+
+
+def test_a_server_that_keeps_failing_ends_the_run_cleanly(tmp_path: Path) -> None:
+    with FakeOpenAI() as fake:
+        for _ in range(10):
+            fake.add_error(500)
+        result = runner.invoke(
+            app,
+            ["run", str(DATASET / MISSIONS[0]), "--out", str(tmp_path), "--no-gif",
+             "--model", "openai/gpt-4.1", "--base-url", fake.base_url],
+            env={"OPENAI_API_KEY": "sk-test-key"},
+        )  # fmt: skip
+    assert result.exit_code == 1, result.output
+    assert "Traceback" not in result.output
+    record = result_of(tmp_path)
+    assert record["stop_reason"] == "llm_error" and "gave up" in record["message"]
+    assert "sk-test-key" not in (tmp_path / "session.jsonl").read_text()
+
+
+def test_budget_ends_the_run_cleanly(tmp_path: Path) -> None:
+    result = runner.invoke(
+        app,
+        ["run", str(DATASET / MISSIONS[0]), "--out", str(tmp_path), "--no-gif", "--max-calls", "3"],
+    )
+    assert result.exit_code == 1
+    record = result_of(tmp_path)
+    assert record["stop_reason"] == "budget"
+    assert "budget reached: 3 calls (--max-calls 3)" in record["message"]
