@@ -66,9 +66,7 @@ def render_member(prefix: str, name: str, obj: object) -> str:
     """One entry: ``prefix.name(signature)`` and the indented docstring; classes list methods."""
     lines = [f"{prefix}.{name}{_signature(obj)}", _indent(_doc(obj))]
     if inspect.isclass(obj):
-        for mname, meth in sorted(vars(obj).items()):
-            if mname.startswith("_") or not inspect.isfunction(meth):
-                continue
+        for mname, meth in public_methods(obj):
             lines.append(f"  {name}.{mname}{_signature(meth)}")
             lines.append(_indent(_doc(meth), "      "))
     return "\n".join(lines)
@@ -163,10 +161,21 @@ def render_compact(prefix: str, name: str, obj: object) -> str:
     if example:
         lines.append("  e.g. " + " / ".join(example))
     if inspect.isclass(obj):
-        for mname, meth in sorted(vars(obj).items()):
-            if not mname.startswith("_") and inspect.isfunction(meth):
-                lines.append(render_compact(f"  {name}", mname, meth))
+        for mname, meth in public_methods(obj):
+            lines.append(render_compact(f"  {name}", mname, meth))
     return "\n".join(lines)
+
+
+def public_methods(cls: type) -> list[tuple[str, object]]:
+    """Public methods and properties of a class, its lan2cb base classes included, by name."""
+    found: dict[str, object] = {}
+    for klass in reversed(cls.__mro__):
+        if not klass.__module__.startswith("lan2cb"):
+            continue
+        for mname, member in vars(klass).items():
+            if not mname.startswith("_") and inspect.isfunction(member):
+                found[mname] = member
+    return sorted(found.items())
 
 
 def knowledge_base_compact() -> str:

@@ -8,7 +8,7 @@ from __future__ import annotations
 
 from collections import defaultdict
 
-from ..behaviors.knowledge import render_member
+from ..behaviors.knowledge import render_compact
 from ..world.model import Shaped, World
 
 
@@ -67,11 +67,22 @@ def describe_world(world: World) -> str:
 def state_reference() -> str:
     """The ``state`` object's API for code prompts, from the sandbox view classes' docstrings."""
     from ..sandbox.snapshot import StateView
-    from ..sandbox.views import ArenaView, ObjectView, RegionView, RobotView
+    from ..sandbox.views import (
+        ArenaView,
+        ObjectView,
+        ObstacleView,
+        RegionView,
+        RobotView,
+        ShapeView,
+    )
 
-    parts = ["# The state argument (read-only)"]
-    for cls in (StateView, RobotView, ObjectView, RegionView, ArenaView):
+    parts = ["# The state argument (read-only; positions (x, y) in metres)"]
+    for cls in (StateView, RobotView, ObjectView, ShapeView, ArenaView):
+        text = render_compact("state", cls.__name__, cls).replace("``", "")
         parts.append(
-            render_member("state", cls.__name__, cls).replace("state.StateView", "state", 1)
+            text.replace("state.StateView", "state", 1).replace("  StateView.", "  state.")
         )
+    for cls in (RegionView, ObstacleView):
+        summary = " ".join((cls.__doc__ or "").split("\n\n")[0].split()).replace("``", "")
+        parts.append(f"state.{cls.__name__}: {summary}")
     return "\n".join(parts)
