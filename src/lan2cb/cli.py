@@ -290,6 +290,98 @@ def _load_mission_arg(path: Path, world: Path | None) -> tuple[Mission, Path | N
     return mission, mission_path(path).parent
 
 
+@app.command()
+def bench(
+    dataset: Annotated[Path, typer.Argument(help="Folder of mission folders.")] = Path(
+        "data/missions"
+    ),
+    runs: Annotated[int, typer.Option(min=1, help="Runs per mission and configuration.")] = 1,
+    model: Annotated[
+        str | None,
+        typer.Option(help="LLM to benchmark (default: the missions' reference responses)."),
+    ] = None,
+    base_url: Annotated[str | None, typer.Option(help="OpenAI-compatible server URL.")] = None,
+    template: Annotated[
+        str, typer.Option(help="Expert template: both (the paper's ablation), on or off.")
+    ] = "both",
+    faithful: Annotated[str, typer.Option(help="LLM bookkeeping: off, on or both.")] = "off",
+    jobs: Annotated[int, typer.Option(min=1, help="Runs in parallel processes.")] = 1,
+    out: Annotated[
+        Path, typer.Option(help="Output folder (rerunning skips finished runs).")
+    ] = Path("runs/bench"),
+    max_cost: Annotated[
+        float | None, typer.Option(help="Stop starting runs once this many USD are spent.")
+    ] = None,
+    only: Annotated[
+        str | None, typer.Option(help="Only missions whose id contains this text.")
+    ] = None,
+) -> None:
+    """Benchmark missions x runs x configurations; writes bench.json, bench.md and index.html."""
+    from .bench.runner import Config, config_dicts, discover, execute_jobs, plan_jobs
+    from .bench.table import aggregate, render_markdown
+
+    choices = {"both": (True, False), "on": (True,), "off": (False,)}
+    if template not in choices or faithful not in choices:
+        raise fail_bad_input(Lan2cbError("--template and --faithful take both, on or off"))
+    console = _out()
+    try:
+        missions = [m for m in discover(dataset) if only is None or only in m.name]
+        if not missions:
+            raise Lan2cbError(f"no mission id contains {only!r}")
+        chosen = model or None
+        configs = [
+            Config(chosen, t, f, base_url) for t in choices[template] for f in choices[faithful]
+        ]
+        job_list = plan_jobs(missions, configs, runs, out)
+        label = chosen or "the reference responses (fixtures, not a model's score)"
+        console.print(
+            f"benchmark: {len(missions)} missions x {len(configs)} configurations x {runs} runs "
+            f"= {len(job_list)} runs with {label}, {jobs} parallel",
+            markup=False,
+        )
+        records = []
+        with Progress(TextColumn("{task.description}"), BarColumn(), TextColumn("{task.completed}/{task.total} runs"),
+                      TimeElapsedColumn(), console=console, transient=True) as progress:  # fmt: skip
+            task = progress.add_task("benchmark", total=len(job_list))
+            for rec in execute_jobs(job_list, workers=jobs, max_cost=max_cost):
+                records.append(rec)
+                progress.update(
+                    task,
+                    advance=1,
+                    description=f"{rec['mission']} {'ok' if rec.get('success') else 'FAIL'}",
+                )
+    except Lan2cbError as exc:
+        raise fail_bad_input(exc) from None
+    table = aggregate([r for r in records if "category" in r])
+    table["configs"] = config_dicts(configs)
+    table["dataset"] = str(dataset)
+    table["reference"] = chosen is None
+    out.mkdir(parents=True, exist_ok=True)
+    (out / "bench.json").write_text(json.dumps(table, indent=2) + "\n", encoding="utf-8")
+    title = f"lan2cb benchmark: {label}"
+    (out / "bench.md").write_text(render_markdown(table, title), encoding="utf-8")
+    _bench_index(out, records, title)
+    done = len(records)
+    ok = sum(1 for r in records if r.get("success"))
+    console.print(
+        f"{ok}/{done} runs succeeded; wrote {out / 'bench.json'}, {out / 'bench.md'}", markup=False
+    )
+    if done < len(job_list):
+        console.print(
+            f"stopped early: {len(job_list) - done} runs not started (cost cap)", markup=False
+        )
+    raise typer.Exit(EXIT_OK if ok == done == len(job_list) else EXIT_FAILED)
+
+
+def _bench_index(out: Path, records: list[dict], title: str) -> None:
+    """The index page linking every run's report (when the report module is available)."""
+    try:
+        from .viz.index import write_index
+    except ImportError:
+        return
+    write_index(out, [Path(r["folder"]) for r in records if r.get("folder")], title, records)
+
+
 def _llm_replayer(run_dir: Path, out: Path, gif: bool) -> tuple:
     from .planner.pipeline import replay_llm_run
 
