@@ -382,6 +382,22 @@ def _bench_index(out: Path, records: list[dict], title: str) -> None:
     write_index(out, [Path(r["folder"]) for r in records if r.get("folder")], title, records)
 
 
+@app.command()
+def render(
+    run_dir: Annotated[Path, typer.Argument(help="A run folder.")],
+    gif: Annotated[bool, typer.Option("--gif/--no-gif", help="Redraw replay.gif too.")] = True,
+) -> None:
+    """(Re)draw a run folder's replay.gif and report.html."""
+    from .runtime.runfolder import render as render_run
+
+    try:
+        written = render_run(run_dir, gif=gif)
+    except Lan2cbError as exc:
+        raise fail_bad_input(exc) from None
+    for path in written:
+        _out().print(f"wrote {path}", markup=False)
+
+
 def _llm_replayer(run_dir: Path, out: Path, gif: bool) -> tuple:
     from .planner.pipeline import replay_llm_run
 

@@ -22,9 +22,9 @@ from ..errors import Lan2cbError, Problem, ValidationError
 from ..mission import Mission, load_mission, mission_path
 from ..sandbox import Sandbox
 from ..sim import Trajectory
-from ..viz.animation import save_gif
+from ..viz.animation import StatusFrame, save_gif
 from ..world.io import world_to_data
-from .executive import Executive, Replanner, RunOutcome, UnitSource
+from .executive import Executive, Replanner, RunOutcome, UnitSource, timeline_frame
 from .plan import Plan, Unit, load_plan
 from .session import SessionLog, read_session
 
@@ -196,6 +196,8 @@ def execute(
         if finalize is not None:
             finalize(outcome, record)
     files.result.write_text(json.dumps(record, indent=2) + "\n", encoding="utf-8")
+    if outcome is not None:
+        write_report_if_available(out)
     return outcome, record
 
 
@@ -340,3 +342,49 @@ def _first_difference(a: Trajectory, b: Trajectory) -> int | None:
         if len(diff):
             return int(diff[0])
     return None if len(a.times) == len(b.times) else n
+
+
+def timeline_from_session(events: list[dict[str, Any]]) -> list[StatusFrame]:
+    """The tree's statuses over time, from the ``tree`` events of a session log."""
+    return [
+        timeline_frame(tree_from_data(e["tree"]), float(e.get("t", 0.0)))
+        for e in events
+        if e.get("event") == "tree"
+    ]
+
+
+def render(run_dir: str | Path, *, gif: bool = True) -> list[Path]:
+    """(Re)draw a run folder's ``replay.gif`` (and its report, when the report module is there)."""
+    files = RunFiles(Path(run_dir))
+    for needed in (files.session, files.mission, files.trajectory):
+        if not needed.is_file():
+            raise ValidationError(
+                [Problem("", f"not a run folder: {needed.name} is missing", str(files.root))]
+            )
+    written = []
+    if gif:
+        mission = load_mission(files.mission)
+        traj = Trajectory.load(files.trajectory)
+        timeline = timeline_from_session(list(read_session(files.session)))
+        written.append(
+            save_gif(
+                mission.world,
+                traj.times,
+                traj.robots,
+                traj.objects,
+                files.gif,
+                timeline,
+                title=mission.id,
+            )
+        )
+    written += write_report_if_available(files.root)
+    return written
+
+
+def write_report_if_available(run_dir: Path) -> list[Path]:
+    """Write ``report.html`` into a run folder (the report renderer lives in :mod:`lan2cb.viz`)."""
+    try:
+        from ..viz.report import write_report
+    except ImportError:  # pragma: no cover - the report module ships with the package
+        return []
+    return [write_report(run_dir)]
