@@ -35,3 +35,30 @@ def world_data() -> dict[str, Any]:
 def world(world_data: dict[str, Any]) -> World:
     """A small valid world: 3 robots, a pen, a forbidden lake, one obstacle."""
     return world_from_data(world_data)
+
+
+DATASET = __import__("pathlib").Path(__file__).resolve().parent.parent / "data" / "missions"
+
+
+@pytest.fixture(scope="session")
+def reference_run(tmp_path_factory: pytest.TempPathFactory):  # type: ignore[no-untyped-def]
+    """``reference_run(mission_id)``: the run folder of the mission on its reference responses
+    (default options), made once per test session."""
+    from lan2cb.llm import ScriptedProvider
+    from lan2cb.mission import load_mission
+    from lan2cb.planner.pipeline import run_mission
+
+    cache: dict[str, object] = {}
+    root = tmp_path_factory.mktemp("reference-runs")
+
+    def get(mission: str):  # type: ignore[no-untyped-def]
+        if mission not in cache:
+            folder = DATASET / mission
+            out = root / mission
+            oracle = folder / "oracle.py"
+            run_mission(load_mission(folder), ScriptedProvider(folder / "reference.yaml"), out,
+                        oracle=oracle if oracle.is_file() else None, gif=False)  # fmt: skip
+            cache[mission] = out
+        return cache[mission]
+
+    return get

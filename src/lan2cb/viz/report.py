@@ -1,0 +1,314 @@
+"""The run report: ``report.html``, one self-contained page per run folder (no network).
+
+The page shows the mission text, the metrics and the oracle's verdict, the behavior tree's statuses
+over simulated time (a Gantt chart coloured like the paper's figures: idle grey, running blue,
+finished green, failed red) and the final tree, the animation, every generated code unit, the LLM
+exchanges (folded) and the run's events (starts, triggers, finishes, replans, faults). Generated
+code and LLM text are untrusted: everything is HTML-escaped, the page has no scripts and its
+Content-Security-Policy forbids any network fetch; images are embedded as data URIs.
+"""
+
+from __future__ import annotations
+
+import base64
+import json
+import tempfile
+from collections import defaultdict
+from pathlib import Path
+from typing import Any
+
+import yaml
+from jinja2 import Environment, PackageLoader, StrictUndefined
+
+from ..bt import STATUS_COLORS
+from ..errors import Lan2cbError
+from ..runtime.session import read_session
+from .report_tree import build_timeline, ids_text, status_colors, tree_view
+
+REPORT_NAME = "report.html"
+"""The report's file name inside a run folder."""
+
+_EVENT_TEXT = {
+    "deploy": "unit {unit} deployed",
+    "start": "node {node} started: {task} (robots {robots})",
+    "trigger": "node {node}: trigger fired ({task})",
+    "finish": "node {node} finished: {task}",
+    "replan": "replan after node {node}: {outcome}",
+    "fault": "unit {unit} (node {node}): {error}: {message}{line}",
+    "gate_failure": "unit {unit} ({kind}) rejected by the code gate: {problems}",
+    "llm_error": "LLM error in stage {stage}: {message}",
+    "error": "{reason}: {message}",
+    "mission_finished": "the mission-finish condition fired",
+    "run_end": "run ended: {reason}",
+}
+_METRICS = (  # (group, label, "" = result.json or "llm" = its llm record, key, unit)
+    ("Run", "mission", "", "mission", ""),
+    ("Run", "model", "", "model", ""),
+    ("Run", "template", "", "template", ""),
+    ("Run", "faithful", "", "faithful", ""),
+    ("Run", "seed", "", "seed", ""),
+    ("Run", "oracle", "", "oracle", ""),
+    ("Execution", "mission finished", "", "mission_finished", ""),
+    ("Execution", "stop reason", "", "stop_reason", ""),
+    ("Execution", "simulated time", "", "sim_time_s", " s"),
+    ("Execution", "ticks", "", "ticks", ""),
+    ("Execution", "wall time", "", "wall_s", " s"),
+    ("Execution", "faults", "", "faults", ""),
+    ("Execution", "code-gate failures", "", "gate_failures", ""),
+    ("Execution", "replans", "", "replans", ""),
+    ("LLM", "LLM calls", "llm", "calls", ""),
+    ("LLM", "input tokens", "llm", "input_tokens", ""),
+    ("LLM", "cached input tokens", "llm", "cached_input_tokens", ""),
+    ("LLM", "output tokens", "llm", "output_tokens", ""),
+    ("LLM", "LLM errors", "llm", "errors", ""),
+    ("LLM", "repairs", "llm", "repairs", ""),
+)
+_SHOWN = frozenset({k for _, _, src, k, _ in _METRICS if not src}) | {
+    "shield",
+    "llm",
+    "success",
+    "verdict",
+    "final_statuses",
+}
+_STAGE_KEYS = ("calls", "errors", "input_tokens", "output_tokens", "cost_usd", "latency_s")
+
+__all__ = ["REPORT_NAME", "environment", "load_run", "write_report"]
+
+
+def environment() -> Environment:
+    """The Jinja2 environment of the report templates (strict, autoescaping HTML).
+
+    Returns:
+        An environment loading ``lan2cb/viz/templates``.
+
+    Example:
+        html = environment().get_template("report.html.j2").render(**context)
+    """
+    return Environment(
+        loader=PackageLoader("lan2cb.viz", "templates"),
+        undefined=StrictUndefined,
+        autoescape=True,
+        trim_blocks=True,
+        lstrip_blocks=True,
+    )
+
+
+def _events_view(events: list[dict[str, Any]]) -> list[dict[str, Any]]:
+    out = []
+    for e in events:
+        template = _EVENT_TEXT.get(str(e.get("event")))
+        if template is None:
+            continue
+        fields = defaultdict(str, {k: str(v) for k, v in e.items()})
+        fields["robots"] = ids_text(list(e.get("robots") or []))
+        fields["line"] = f" (line {e['line']})" if e.get("line") else ""
+        t = e.get("t")
+        out.append(
+            {
+                "t": f"{float(t):g}" if isinstance(t, int | float) else "",
+                "kind": str(e["event"]),
+                "text": template.format_map(fields),
+                "detail": str(e.get("traceback") or ""),
+            }
+        )
+    return out
+
+
+def _llm_view(events: list[dict[str, Any]]) -> list[dict[str, Any]]:
+    seen: dict[str, str] = {}
+    out = []
+    for e in (e for e in events if e.get("event") == "llm"):
+        req, resp = e.get("request") or {}, e.get("response") or {}
+        usage = resp.get("usage") or {}
+        n = len(out) + 1
+        messages = []
+        for k, m in enumerate(req.get("messages") or []):
+            content = str(m.get("content", "")) if isinstance(m, dict) else str(m)
+            role = str(m.get("role", "?")) if isinstance(m, dict) else "?"
+            messages.append({"role": role, "content": content, "same_as": seen.get(content, "")})
+            seen.setdefault(content, f"exchange {n}, message {k + 1}")
+        meta = req.get("meta") or {}
+        out.append(
+            {
+                "n": n,
+                "stage": str(e.get("stage", "?")),
+                "messages": messages,
+                "meta": ", ".join(f"{k} {v}" for k, v in meta.items())
+                if isinstance(meta, dict)
+                else "",
+                "text": str(resp.get("text", "")),
+                "input": usage.get("input_tokens", "?"),
+                "output": usage.get("output_tokens", "?"),
+                "estimated": bool(usage.get("estimated")),
+                "model": str(resp.get("model", "")),
+                "finish": str(resp.get("finish_reason", "")),
+                "latency": resp.get("latency_s"),
+            }
+        )
+    return out
+
+
+def _fmt(value: Any) -> str:
+    if isinstance(value, bool):
+        return "yes" if value else "no"
+    if value is None:
+        return "—"
+    if isinstance(value, float):
+        return f"{value:.6g}"
+    if isinstance(value, dict | list):
+        return json.dumps(value, separators=(", ", ": "))
+    return str(value)
+
+
+def _metrics_view(record: dict[str, Any], mission: dict[str, Any]) -> dict[str, Any]:
+    llm = record.get("llm") if isinstance(record.get("llm"), dict) else {}
+    est = " (estimated)" if llm.get("tokens_estimated") else ""
+    groups: dict[str, list[tuple[str, str]]] = {"Run": [], "Execution": [], "LLM": []}
+    for group, label, src, key, unit in _METRICS:
+        data = llm if src else record
+        if key in data:
+            value = _fmt(data[key]) + (unit if data[key] is not None else "")
+            groups[group].append((label, value + (est if key.endswith("tokens") else "")))
+    if mission.get("category"):
+        groups["Run"].insert(1, ("category", str(mission["category"])))
+    groups["Run"] += [(k.replace("_", " "), _fmt(v)) for k, v in record.items() if k not in _SHOWN]
+    if isinstance(record.get("shield"), dict):
+        shield = ", ".join(f"{k} {v}" for k, v in record["shield"].items()) or "none"
+        groups["Execution"].append(("shield interventions", shield))
+    if "cost_usd" in llm:
+        basis = f" ({llm['cost_basis']})" if llm.get("cost_basis") else ""
+        groups["LLM"].append(("cost", f"${float(llm['cost_usd'] or 0):.4f}{basis}"))
+    success = record.get("success")
+    label = {True: "success", False: "failure"}.get(success, "no verdict")
+    finals = [
+        {"idx": k, "status": str(v), "fill": status_colors(v)[0], "stroke": status_colors(v)[1]}
+        for k, v in (record.get("final_statuses") or {}).items()
+    ]
+    stages = [
+        {"stage": stage, **{k: _fmt(d.get(k)) for k in _STAGE_KEYS}}
+        for stage, d in (llm.get("by_stage") or {}).items()
+        if isinstance(d, dict)
+    ]
+    return {
+        "groups": [(g, rows) for g, rows in groups.items() if rows],
+        "verdict": {"ok": success, "label": label, "text": str(record.get("verdict") or "")},
+        "finals": finals,
+        "stages": stages,
+    }
+
+
+def _data_uri(path: Path, mime: str) -> str:
+    return f"data:{mime};base64," + base64.b64encode(path.read_bytes()).decode("ascii")
+
+
+def _picture(run_dir: Path, mission: dict[str, Any]) -> dict[str, str] | None:
+    gif = run_dir / "replay.gif"
+    if gif.is_file():
+        return {"uri": _data_uri(gif, "image/gif"), "caption": "replay.gif: the run animation"}
+    traj_path = run_dir / "trajectory.npz"
+    if not traj_path.is_file() or not isinstance(mission.get("world"), dict):
+        return None
+    from ..sim import Trajectory
+    from ..world import world_from_data
+    from .picture import save_run_picture
+
+    traj = Trajectory.load(traj_path)
+    if len(traj) == 0:
+        return None
+    world = world_from_data(mission["world"])
+    with tempfile.TemporaryDirectory() as tmp:
+        png = save_run_picture(
+            world,
+            traj.robots,
+            traj.objects[-1],
+            Path(tmp) / "run.png",
+            title=str(mission.get("id", "")),
+        )
+        uri = _data_uri(png, "image/png")
+    return {"uri": uri, "caption": "robot trails and final object positions (no replay.gif)"}
+
+
+def load_run(run_dir: Path) -> dict[str, Any]:
+    """Everything the report shows, read from a run folder, as template variables.
+
+    Args:
+        run_dir: the run folder (``result.json``, ``session.jsonl``, ``mission.yaml``, ``plan/``,
+            ``trajectory.npz``, ``replay.gif``; all but one of the first two may be missing).
+
+    Returns:
+        The template context: ``title``, ``mission``, ``metrics``, ``timeline``, ``tree``,
+        ``picture``, ``units``, ``llm``, ``events``, ``legend``, ``analysis``, ``bt_json``.
+
+    Raises:
+        Lan2cbError: ``run_dir`` has neither ``result.json`` nor ``session.jsonl``.
+
+    Example:
+        context = load_run(Path("runs/C01"))
+    """
+    run_dir = Path(run_dir)
+    result_path, session_path = run_dir / "result.json", run_dir / "session.jsonl"
+    if not result_path.is_file() and not session_path.is_file():
+        raise Lan2cbError(f"{run_dir} is not a run folder: it has no result.json or session.jsonl")
+    record = json.loads(result_path.read_text(encoding="utf-8")) if result_path.is_file() else {}
+    events = list(read_session(session_path)) if session_path.is_file() else []
+    mission_path = run_dir / "mission.yaml"
+    mission = (
+        yaml.safe_load(mission_path.read_text(encoding="utf-8")) if mission_path.is_file() else {}
+    )
+    mission = mission if isinstance(mission, dict) else {}
+    bt_path = run_dir / "plan" / "bt.json"
+    tree = json.loads(bt_path.read_text(encoding="utf-8")) if bt_path.is_file() else None
+    if tree is None:
+        tree = next((e["tree"] for e in reversed(events) if e.get("event") == "tree"), None)
+    end = record.get("sim_time_s")
+    if not isinstance(end, int | float):
+        end = max(
+            (float(e["t"]) for e in events if isinstance(e.get("t"), int | float)), default=0.0
+        )
+    analysis = next((e for e in events if e.get("event") == "analysis"), {})
+    units = [
+        {"name": p.name, "source": p.read_text(encoding="utf-8", errors="replace")}
+        for p in sorted((run_dir / "plan").glob("*.py"))
+    ]
+    name = str(record.get("mission") or mission.get("id") or run_dir.name)
+    return {
+        "title": f"lan2cb run: {name}",
+        "run_name": run_dir.name,
+        "mission": {
+            "id": name,
+            "description": str(mission.get("description") or "").strip(),
+            "category": str(mission.get("category") or ""),
+        },
+        "analysis": str(analysis.get("mission_text") or ""),
+        "metrics": _metrics_view(record, mission),
+        "timeline": build_timeline(events, float(end)),
+        "tree": tree_view(tree) if isinstance(tree, dict) else None,
+        "bt_json": json.dumps(tree, indent=1) if tree is not None else "",
+        "picture": _picture(run_dir, mission),
+        "units": units,
+        "llm": _llm_view(events),
+        "events": _events_view(events),
+        "legend": [{"status": s, "fill": f, "stroke": k} for s, (f, k) in STATUS_COLORS.items()],
+    }
+
+
+def write_report(run_dir: Path) -> Path:
+    """Write ``run_dir/report.html``, one self-contained page (no network, no scripts).
+
+    Args:
+        run_dir: the run folder to report on.
+
+    Returns:
+        The path of the written ``report.html``.
+
+    Raises:
+        Lan2cbError: ``run_dir`` is not a run folder.
+
+    Example:
+        path = write_report(Path("runs/C01_herd_switch_pen"))
+    """
+    run_dir = Path(run_dir)
+    html = environment().get_template("report.html.j2").render(**load_run(run_dir))
+    out = run_dir / REPORT_NAME
+    out.write_text(html, encoding="utf-8")
+    return out

@@ -1,0 +1,348 @@
+"""The run report (report.html) and the bench index page, read as text and in a headless browser."""
+
+from __future__ import annotations
+
+import base64
+import json
+import re
+import shutil
+import subprocess
+from html.parser import HTMLParser
+from pathlib import Path
+
+import pytest
+import yaml
+from PIL import Image
+from typer.testing import CliRunner
+
+from lan2cb.bt import STATUS_COLORS
+from lan2cb.cli import app
+from lan2cb.errors import Lan2cbError
+from lan2cb.runtime.session import read_session
+from lan2cb.viz.index import markdown_blocks, write_index
+from lan2cb.viz.report import write_report
+from lan2cb.viz.report_tree import build_timeline, ids_text
+
+ROOT = Path(__file__).resolve().parent.parent
+MISSION = ROOT / "data" / "missions" / "C01_herd_switch_pen"
+PAYLOAD = "</pre><script>alert(1)</script>"
+REMOTE = re.compile(
+    r"""(?:src|href|action)\s*=\s*["']?\s*(?:https?:)?//|url\(\s*["']?\s*(?:https?:)?//""", re.I
+)
+CHROMIUM_FLAGS = [
+    "--headless",
+    "--no-sandbox",
+    "--disable-gpu",
+    "--disable-quic",
+    "--no-first-run",
+    "--disable-background-networking",
+    "--disable-component-update",
+    "--disable-sync",
+]
+
+
+class _Text(HTMLParser):
+    """The visible text of a page (entities decoded), whitespace collapsed."""
+
+    def __init__(self) -> None:
+        super().__init__(convert_charrefs=True)
+        self.parts: list[str] = []
+
+    def handle_data(self, data: str) -> None:
+        self.parts.append(data)
+
+
+def page_text(html: str) -> str:
+    parser = _Text()
+    parser.feed(html)
+    return " ".join(" ".join(parser.parts).split())
+
+
+def norm(text: str) -> str:
+    return " ".join(text.split())
+
+
+@pytest.fixture(scope="module")
+def run_dir(tmp_path_factory: pytest.TempPathFactory) -> Path:
+    out = tmp_path_factory.mktemp("report") / "C01"
+    with pytest.MonkeyPatch.context() as mp:
+        mp.delenv("OPENAI_API_KEY", raising=False)
+        mp.delenv("LAN2CB_MODEL", raising=False)
+        result = CliRunner().invoke(app, ["run", str(MISSION), "--out", str(out)])
+    assert result.exit_code == 0, result.output
+    assert (out / "replay.gif").is_file()
+    return out
+
+
+@pytest.fixture(scope="module")
+def report(run_dir: Path) -> str:
+    path = write_report(run_dir)
+    assert path == run_dir / "report.html"
+    return path.read_text(encoding="utf-8")
+
+
+def _task_names(run_dir: Path) -> set[str]:
+    names: set[str] = set()
+
+    def walk(node: dict) -> None:
+        names.add(node["task_name"])
+        for child in node.get("children", []):
+            walk(child)
+
+    for event in read_session(run_dir / "session.jsonl"):
+        if event["event"] == "tree":
+            walk(event["tree"])
+    return names
+
+
+def test_report_shows_mission_metrics_tree_and_units(run_dir: Path, report: str) -> None:
+    text = page_text(report)
+    mission = (run_dir / "mission.yaml").read_text()
+    record = json.loads((run_dir / "result.json").read_text())
+    assert "Four robots herd all the purple sheep" in mission
+    description = norm(yaml.safe_load(mission)["description"])
+    assert description in text
+    names = _task_names(run_dir)
+    assert len(names) >= 4  # both trees: before and after the replan
+    for name in names:
+        assert norm(name) in text, name
+    for value in (record["ticks"], record["llm"]["input_tokens"], record["llm"]["output_tokens"]):
+        assert str(value) in text
+    assert f"{record['sim_time_s']:g} s" in text
+    assert norm(record["verdict"]) in text
+    assert "success" in text and "mission_finished" in text
+    units = sorted(p.name for p in (run_dir / "plan").glob("*.py"))
+    assert len(units) >= 5
+    for name in units:
+        assert f"plan/{name}" in text
+        first_line = (run_dir / "plan" / name).read_text().splitlines()[0]
+        assert norm(first_line) in text
+    assert text.count("scripted/reference") >= 8  # every LLM exchange is listed
+    assert "trigger fired" in text and "replan after node 1" in text
+    for fill, stroke in (STATUS_COLORS["Running"], STATUS_COLORS["Success"]):
+        assert fill in report and stroke in report
+
+
+def test_report_is_self_contained(run_dir: Path, report: str) -> None:
+    assert REMOTE.search(report) is None
+    assert "<script" not in report.lower()
+    assert "default-src 'none'" in report  # the CSP forbids fetching anything
+    match = re.search(r'src="data:image/gif;base64,([A-Za-z0-9+/=]+)"', report)
+    assert match is not None
+    assert base64.b64decode(match.group(1)) == (run_dir / "replay.gif").read_bytes()
+    assert len(report) < 2_000_000
+
+
+def test_untrusted_text_is_escaped(run_dir: Path, tmp_path: Path) -> None:
+    bad = tmp_path / "bad"
+    shutil.copytree(run_dir, bad)
+    unit = bad / "plan" / "node1_execute.py"
+    unit.write_text(unit.read_text() + f"# {PAYLOAD}\n")
+    events = list(read_session(bad / "session.jsonl"))
+    for event in events:
+        if event["event"] == "llm":
+            event["response"]["text"] += "<script>alert(2)</script>"
+            event["request"]["messages"][-1]["content"] += '<img src=x onerror="alert(3)">'
+        if event["event"] == "tree":
+            event["tree"]["task_name"] += " <b onclick=alert(4)>x</b>"
+    (bad / "session.jsonl").write_text("".join(json.dumps(e) + "\n" for e in events))
+    html = write_report(bad).read_text(encoding="utf-8")
+    assert "<script" not in html.lower()
+    assert "<img src=x" not in html and "<b onclick" not in html
+    assert "&lt;/pre&gt;&lt;script&gt;alert(1)&lt;/script&gt;" in html
+    text = page_text(html)  # shown as text, not dropped
+    for shown in (
+        PAYLOAD,
+        "<script>alert(2)</script>",
+        'onerror="alert(3)"',
+        "<b onclick=alert(4)>",
+    ):
+        assert shown in text
+
+
+def test_static_picture_without_gif(run_dir: Path, tmp_path: Path) -> None:
+    copy = tmp_path / "nogif"
+    shutil.copytree(run_dir, copy)
+    (copy / "replay.gif").unlink()
+    html = write_report(copy).read_text(encoding="utf-8")
+    assert "data:image/gif" not in html
+    match = re.search(r'src="data:image/png;base64,([A-Za-z0-9+/=]+)"', html)
+    assert match is not None
+    assert base64.b64decode(match.group(1)).startswith(b"\x89PNG")
+
+
+def test_partial_run_folder_and_not_a_run_folder(tmp_path: Path) -> None:
+    with pytest.raises(Lan2cbError, match="not a run folder"):
+        write_report(tmp_path)
+    (tmp_path / "result.json").write_text(json.dumps({"mission": "M9", "success": None}))
+    html = write_report(tmp_path).read_text(encoding="utf-8")
+    assert "M9" in html and "no tree events" in html and "no verdict" in html
+
+
+def _tree(root_status: str, child: int, status: str, name: str = "root") -> dict:
+    leaf = {
+        "idx": child,
+        "node_type": "Action",
+        "action_type": "herd",
+        "task_name": f"task {child}",
+        "status": status,
+        "children": [],
+        "robot_ids": [0, 1, 2],
+    }
+    return {
+        "idx": 0,
+        "node_type": "Sequence",
+        "task_name": name,
+        "status": root_status,
+        "children": [leaf],
+    }
+
+
+def test_timeline_segments_across_a_replan() -> None:
+    events = [
+        {"event": "tree", "t": 0.0, "tree": _tree("Idle", 1, "Idle")},
+        {"event": "tree", "t": 0.0, "tree": _tree("Running", 1, "Running")},
+        {"event": "trigger", "t": 4.0, "node": 1},
+        {"event": "tree", "t": 4.0, "tree": _tree("Idle", 2, "Idle", "new root")},
+        {"event": "tree", "t": 5.0, "tree": _tree("Running", 2, "Running", "new root")},
+        {"event": "tree", "t": 10.0, "tree": _tree("Success", 2, "Success", "new root")},
+    ]
+    timeline = build_timeline(events, 10.0)
+    rows = {r["idx"]: r for r in timeline["rows"]}
+    assert [r["idx"] for r in timeline["rows"]] == [0, 1, 2]
+    assert [r["depth"] for r in timeline["rows"]] == [0, 1, 1]
+    assert rows[0]["task"] == "new root" and rows[0]["was"] == ["root"]
+    spans = {
+        i: [(s["status"], s["start"], s["end"]) for s in r["segments"]] for i, r in rows.items()
+    }
+    axis = timeline["axis_s"]
+    assert axis > 10.0
+    assert spans[1] == [("Running", 0.0, 4.0)]  # gone after the replan
+    assert spans[2] == [("Idle", 4.0, 5.0), ("Running", 5.0, 10.0), ("Success", 10.0, axis)]
+    assert spans[0] == [
+        ("Running", 0.0, 4.0),
+        ("Idle", 4.0, 5.0),
+        ("Running", 5.0, 10.0),
+        ("Success", 10.0, axis),
+    ]
+    assert rows[1]["marks"][0]["kind"] == "trigger"
+    assert rows[1]["segments"][0]["fill"] == STATUS_COLORS["Running"][0]
+    assert timeline["end"]["t"] == "10"
+    assert [t["t"] for t in timeline["ticks"]] == [
+        "0",
+        "1",
+        "2",
+        "3",
+        "4",
+        "5",
+        "6",
+        "7",
+        "8",
+        "9",
+        "10",
+    ]
+
+
+def test_ids_text() -> None:
+    assert ids_text([0, 1, 2, 3, 7]) == "0–3, 7"
+    assert ids_text([2, 1]) == "2, 1"
+    assert ids_text([4, 5]) == "4, 5"
+    assert ids_text([]) == ""
+
+
+def test_index_links_runs(run_dir: Path, report: str, tmp_path: Path) -> None:
+    empty = tmp_path / "runs" / "failed"
+    empty.mkdir(parents=True)
+    bench_md = (
+        "# Table I\n\n| category | success |\n|---|:-:|\n| C | 1/1 |\n| <b>x</b> | 0/1 |\n\nnote\n"
+    )
+    out = tmp_path / "bench"
+    html = write_index(out, [run_dir, empty], "bench <1>", bench_md).read_text(encoding="utf-8")
+    hrefs = re.findall(r'href="([^"]+)"', html)
+    assert len(hrefs) == 1 and not hrefs[0].startswith("/")
+    assert (out / hrefs[0]).resolve() == (run_dir / "report.html").resolve()
+    text = page_text(html)
+    llm = json.loads((run_dir / "result.json").read_text())["llm"]
+    tokens = (f"~{llm['input_tokens']}", f"~{llm['output_tokens']}", f"{llm['cost_usd']:.4f}")
+    for shown in (
+        "C01_herd_switch_pen",
+        "scripted/reference",
+        "success",
+        *tokens,
+        "failed (no report)",
+        "bench <1>",
+        "<b>x</b>",
+        "1/1",
+        "note",
+    ):
+        assert shown in text, shown
+    assert "<b>x</b>" not in html and "<th>category</th>" in html
+    assert REMOTE.search(html) is None
+    rows_html = write_index(out, [run_dir], "t", [{"category": "C", "success": 1.0}]).read_text()
+    assert "<th>category</th><th>success</th>" in rows_html and "<td>1.0</td>" in rows_html
+
+
+def test_markdown_blocks() -> None:
+    blocks = markdown_blocks("## A\n| x | y |\n|--|--|\n| 1 | 2 |\ntext\nmore\n\n| z |\n")
+    assert blocks == [
+        {"kind": "heading", "text": "A"},
+        {"kind": "table", "header": ["x", "y"], "rows": [["1", "2"]]},
+        {"kind": "para", "text": "text more"},
+        {"kind": "table", "header": ["z"], "rows": []},
+    ]
+
+
+def _chromium() -> str | None:
+    for name in ("chromium", "chromium-browser", "google-chrome", "chrome"):
+        found = shutil.which(name)
+        if found:
+            return found
+    return None
+
+
+def _near(image: Image.Image, hex_color: str, tol: int = 6) -> int:
+    r0, g0, b0 = (int(hex_color[i : i + 2], 16) for i in (1, 3, 5))
+    return sum(
+        n
+        for n, (r, g, b) in image.getcolors(1 << 20)
+        if abs(r - r0) <= tol and abs(g - g0) <= tol and abs(b - b0) <= tol
+    )
+
+
+def test_report_in_a_browser(run_dir: Path, report: str, tmp_path: Path) -> None:
+    binary = _chromium()
+    if binary is None:
+        pytest.skip("no chromium binary (install the Debian packages chromium and chromium-driver)")
+    page = (run_dir / "report.html").as_uri()
+    png = tmp_path / "report.png"
+    flags = [binary, *CHROMIUM_FLAGS, f"--user-data-dir={tmp_path / 'profile'}"]
+    shot = [f"--screenshot={png}", "--window-size=1280,2000"]
+    done = subprocess.run(
+        [*flags, *shot, "--dump-dom", page],
+        capture_output=True,
+        text=True,
+        timeout=120,
+        check=False,
+    )
+    dom = done.stdout
+    if not png.is_file():  # some builds do one of the two per call
+        subprocess.run([*flags, *shot, page], capture_output=True, timeout=120, check=False)
+    assert png.is_file(), done.stderr[-2000:]
+    text = page_text(dom)
+    assert "Behavior tree" in text and 'id="timeline"' in dom and 'id="final-tree"' in dom
+    for name in _task_names(run_dir):
+        assert norm(name) in text
+    record = json.loads((run_dir / "result.json").read_text())
+    assert str(record["llm"]["input_tokens"]) in text and str(record["ticks"]) in text
+    assert "<script" not in dom.lower()
+
+    image = Image.open(png).convert("RGB")
+    assert image.size == (1280, 2000)
+    colors = image.getcolors(1 << 20)
+    assert colors is not None and len(colors) > 200
+    white = sum(n for n, c in colors if min(c) >= 245)
+    assert white < 0.9 * 1280 * 2000
+    assert _near(image, STATUS_COLORS["Running"][0]) > 20_000  # the Gantt bars
+    assert _near(image, STATUS_COLORS["Success"][0]) > 5_000  # the final tree
+    for status in ("Idle", "Failure"):  # the legend
+        assert _near(image, STATUS_COLORS[status][0]) > 300
