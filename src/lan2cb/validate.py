@@ -7,6 +7,7 @@ from pathlib import Path
 
 from .bt import check_structure, check_tree, parse_tree
 from .errors import Problem, ValidationError
+from .files import read_text
 from .mission import load_mission
 from .runtime.plan import load_plan
 from .sandbox.gate import gate_problems
@@ -38,7 +39,7 @@ def validate_path(path: str | Path) -> str:
     if p.is_dir() and (p / "plan").is_dir():
         return _validate_plan_folder(p)
     if p.suffix == ".json":
-        tree = parse_tree(_read(p))
+        tree = parse_tree(read_text(p))
         problems = [Problem(x.path, x.reason, str(p)) for x in check_structure(tree)]
         if problems:
             raise ValidationError(problems)
@@ -57,7 +58,7 @@ def validate_path(path: str | Path) -> str:
             )
         problems = [
             Problem(f"line {g.line}" if g.line else "", g.reason, str(p))
-            for g in gate_problems(_read(p), kind)
+            for g in gate_problems(read_text(p), kind)
         ]
         if problems:
             raise ValidationError(problems)
@@ -67,15 +68,6 @@ def validate_path(path: str | Path) -> str:
         f"ok: {p}: world with {len(world.robots)} robots, {len(world.objects)} objects, "
         f"{len(world.regions)} regions, {len(world.obstacles)} obstacles"
     )
-
-
-def _read(p: Path) -> str:
-    try:
-        return p.read_text(encoding="utf-8")
-    except OSError as exc:
-        raise ValidationError(
-            [Problem("", f"cannot read: {exc.strerror or exc}", str(p))]
-        ) from None
 
 
 def _validate_plan_folder(root: Path) -> str:

@@ -16,6 +16,7 @@ from typing import Any
 import pydantic
 
 from ..errors import Problem, ValidationError
+from ..files import read_text
 from ..jsontext import extract_object, json_error
 from ..world.io import problems_from_pydantic
 from .checks import check_structure
@@ -170,12 +171,7 @@ def load_tree(path: str | Path) -> Node:
         tree = load_tree(run_dir / "plan" / "bt.json")
     """
     p = Path(path)
-    try:
-        text = p.read_text(encoding="utf-8")
-    except FileNotFoundError:
-        raise ValidationError([Problem("", "file not found", str(p))]) from None
-    except (IsADirectoryError, PermissionError, UnicodeDecodeError) as exc:
-        raise ValidationError([Problem("", f"cannot read: {exc}", str(p))]) from None
+    text = read_text(p)
     try:
         try:
             data = json.loads(text)

@@ -10,6 +10,7 @@ import pydantic
 import yaml
 
 from ..errors import Problem, ValidationError
+from ..files import read_text
 from .checks import check_world
 from .model import World
 
@@ -51,12 +52,7 @@ def problems_from_pydantic(err: pydantic.ValidationError, prefix: str = "") -> l
 def read_yaml(path: str | Path) -> Any:
     """Parse a YAML file; a syntax error becomes a :class:`ValidationError` naming the line."""
     p = Path(path)
-    try:
-        text = p.read_text(encoding="utf-8")
-    except FileNotFoundError:
-        raise ValidationError([Problem("", "file not found", str(p))]) from None
-    except (IsADirectoryError, PermissionError, UnicodeDecodeError) as exc:
-        raise ValidationError([Problem("", f"cannot read: {exc}", str(p))]) from None
+    text = read_text(p)
     try:
         return yaml.safe_load(text)
     except yaml.YAMLError as exc:
