@@ -16,13 +16,11 @@ from __future__ import annotations
 import re
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Literal
 
 from ..bt import Node, parse_tree, save_tree
 from ..errors import Problem, ValidationError
+from ..sandbox.gate import UnitKind
 
-UnitKind = Literal["execute", "trigger", "finished", "mission_finished"]
-UNIT_KINDS: tuple[UnitKind, ...] = ("execute", "trigger", "finished", "mission_finished")
 MISSION_UNIT = "mission_finished"
 _UNIT_FILE = re.compile(r"^node(\d+)_(execute|trigger|finished)\.py$")
 
