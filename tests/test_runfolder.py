@@ -176,7 +176,9 @@ def test_validate_reports_bad_units_and_trees(tmp_path: Path) -> None:
     assert f"{root / 'plan' / 'node2_finished.py'}: line 1: an import (import os)" in err
 
 
-def test_run_without_plan_or_llm_is_bad_input(tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:
+def test_run_without_plan_or_llm_is_bad_input(
+    tmp_path: Path, monkeypatch: pytest.MonkeyPatch
+) -> None:
     monkeypatch.delenv("OPENAI_API_KEY", raising=False)
     monkeypatch.delenv("LAN2CB_MODEL", raising=False)
     root = copy_plan(tmp_path)
