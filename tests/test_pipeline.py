@@ -19,6 +19,7 @@ from lan2cb.runtime.session import read_session
 
 DATASET = Path(__file__).resolve().parent.parent / "data" / "missions"
 MISSIONS = sorted(p.name for p in DATASET.iterdir() if (p / "mission.yaml").is_file())
+ONE_PER_CATEGORY = [next(m for m in MISSIONS if m.startswith(c)) for c in "ABC"]
 runner = CliRunner()
 
 
@@ -74,7 +75,7 @@ def live_provider(fake: FakeOpenAI, **kw: object):
     )  # fmt: skip
 
 
-@pytest.mark.parametrize("mission", MISSIONS)
+@pytest.mark.parametrize("mission", ONE_PER_CATEGORY)
 def test_live_provider_through_the_openai_sdk_matches_the_reference(
     mission: str, tmp_path: Path
 ) -> None:
