@@ -48,6 +48,10 @@ def mission_to_data(mission: Mission) -> dict[str, Any]:
     return data
 
 
+CALL_BUDGET_S = 0.25
+"""Soft time budget of one unit call in runs, seconds: a guard against runaway code, generous enough
+that a first call planning many paths on a loaded machine is not mistaken for one."""
+
 EMPTY_LLM: dict[str, Any] = {
     "calls": 0, "input_tokens": 0, "output_tokens": 0, "cost_usd": 0.0, "errors": 0, "repairs": 0,
 }  # fmt: skip
@@ -162,7 +166,10 @@ def execute(
         yaml.safe_dump(mission_to_data(mission), sort_keys=False), encoding="utf-8"
     )
     outcome: RunOutcome | None = None
-    with SessionLog(files.session) as log, Sandbox(mission.world) as sandbox:
+    with (
+        SessionLog(files.session) as log,
+        Sandbox(mission.world, call_budget_s=CALL_BUDGET_S) as sandbox,
+    ):
         log.write(
             "config",
             seed=seed,
