@@ -304,7 +304,9 @@ def approach(
 
     Args:
         goal: final point (x, y), metres.
-        direction: side word or final heading in radians (see above).
+        direction: the side the robot comes FROM as a word ("left"/"west" = from -x,
+            "right"/"east" = from +x, "bottom"/"south" = from -y, "top"/"north" = from +y;
+            "from the left" works too), or the heading of the final motion in radians.
         distance: distance from the staging point to the goal, metres (> 0).
         speed: speed towards the staging point, m/s (None = robot's max speed).
         final_speed: speed from the staging point to the goal, m/s (None = robot's max speed).
