@@ -205,7 +205,8 @@ class PathPlanner:
         Args:
             start: current position (x, y), metres.
             goal: final point (x, y), metres.
-            direction: as in ``approach`` (side word or final heading in radians).
+            direction: as in ``approach``: the side the robot comes FROM ("left" = from -x,
+                "north" = from +y, ...) or the heading of the final motion in radians.
             distance: staging distance before the goal, metres (> 0).
             speed: speed until the staging point, m/s (None = robot's max speed).
             final_speed: speed of the final straight leg, m/s (None = robot's max speed).
