@@ -64,6 +64,20 @@ class FaithfulBookkeeper:
                 problems.append(
                     Problem(f"statuses.{idx}", f"node {idx} has just finished: {outcome}")
                 )
+            for node in tree.iter_nodes():
+                new = statuses.get(str(node.idx))
+                if (
+                    node.is_action
+                    and node.idx != idx
+                    and not node.is_finished
+                    and new in ("Success", "Failure")
+                ):
+                    problems.append(
+                        Problem(
+                            f"statuses.{node.idx}",
+                            f"action {node.idx} has not finished; only node {idx} has",
+                        )
+                    )
             if problems:
                 raise ValidationError(problems)
             data_tree = tree.to_data()
