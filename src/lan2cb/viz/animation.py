@@ -91,11 +91,19 @@ def save_gif(
         tree_ax.set_ylim(0, 1)
     frames = []
     try:
-        fig.canvas.draw()  # the static background, once
+        fig.canvas.draw()  # the static background; redrawn only when the tree's statuses change
         background = fig.canvas.copy_from_bbox(fig.bbox)
         panel: list[Any] = []
         shown: StatusFrame | None = None
         for k in picks:
+            if tree_ax is not None:
+                status = _status_at(timeline, float(times[k]))
+                if status is not shown:
+                    for artist in panel:
+                        artist.remove()
+                    panel, shown = _tree_panel(tree_ax, status), status
+                    fig.canvas.draw()
+                    background = fig.canvas.copy_from_bbox(fig.bbox)
             fig.canvas.restore_region(background)
             for i, line in enumerate(trails):
                 line.set_data(robots[: k + 1, i, 0], robots[: k + 1, i, 1])
@@ -106,14 +114,6 @@ def save_gif(
             for artist in dynamic:
                 ax.draw_artist(artist)
             fig.draw_artist(heading)
-            if tree_ax is not None:
-                status = _status_at(timeline, float(times[k]))
-                if status is not shown:
-                    for artist in panel:
-                        artist.remove()
-                    panel, shown = _tree_panel(tree_ax, status), status
-                for artist in panel:
-                    tree_ax.draw_artist(artist)
             fig.canvas.blit(fig.bbox)
             frames.append(np.asarray(fig.canvas.buffer_rgba())[..., :3].copy())
     finally:
@@ -157,7 +157,6 @@ def _tree_panel(ax: plt.Axes, frame: StatusFrame | None) -> list[Any]:
                 fontsize=max(5, min(8, int(step * 130))),
                 va="center",
                 family="monospace",
-                animated=True,
                 bbox={
                     "boxstyle": "round,pad=0.2",
                     "fc": STATUS_COLORS.get(status, ("white", "black"))[0],
