@@ -359,8 +359,9 @@ def bench(
     out.mkdir(parents=True, exist_ok=True)
     (out / "bench.json").write_text(json.dumps(table, indent=2) + "\n", encoding="utf-8")
     title = f"lan2cb benchmark: {label}"
-    (out / "bench.md").write_text(render_markdown(table, title), encoding="utf-8")
-    _bench_index(out, records, title)
+    markdown = render_markdown(table, title)
+    (out / "bench.md").write_text(markdown, encoding="utf-8")
+    _bench_index(out, records, title, markdown.split("## Runs")[0])
     done = len(records)
     ok = sum(1 for r in records if r.get("success"))
     console.print(
@@ -373,13 +374,11 @@ def bench(
     raise typer.Exit(EXIT_OK if ok == done == len(job_list) else EXIT_FAILED)
 
 
-def _bench_index(out: Path, records: list[dict], title: str) -> None:
-    """The index page linking every run's report (when the report module is available)."""
-    try:
-        from .viz.index import write_index
-    except ImportError:
-        return
-    write_index(out, [Path(r["folder"]) for r in records if r.get("folder")], title, records)
+def _bench_index(out: Path, records: list[dict], title: str, table: str) -> None:
+    """The index page: Table I, then every run linked to its report."""
+    from .viz.index import write_index
+
+    write_index(out, [Path(r["folder"]) for r in records if r.get("folder")], title, table)
 
 
 @app.command()
