@@ -46,7 +46,9 @@ def test_mission_succeeds_offline(mission: str, flags: list[str], tmp_path: Path
     record = result_of(tmp_path)
     assert record["success"] is True, record.get("verdict")
     llm = record["llm"]
-    assert llm["calls"] >= 5 and llm["input_tokens"] > 1000 and llm["output_tokens"] > 100
+    # at least: dependencies, tree, mission code, one batch of code (+ standardise with the template)
+    assert llm["calls"] >= 4 + ("--no-template" not in flags)
+    assert llm["input_tokens"] > 1000 and llm["output_tokens"] > 100
     assert llm["cost_usd"] > 0 and "reference" in llm["cost_basis"]
     assert record["template"] is ("--no-template" not in flags)
     stages = set(llm["by_stage"])
