@@ -10,17 +10,23 @@ Single-integrator barrier certificates (Wang, Ames, Egerstedt 2017): for each cl
 from __future__ import annotations
 
 from dataclasses import dataclass
+from typing import TYPE_CHECKING
 
 import numpy as np
 from scipy.spatial import cKDTree
 
 from lan2cb.world.model import World
 
+if TYPE_CHECKING:
+    from .smallteam import Scan
+
 KIND_ARENA, KIND_OBSTACLE, KIND_FORBIDDEN, KIND_SEPARATION = 0, 1, 2, 3
 """Constraint kinds; the shield's intervention reason of kind ``k`` is ``REASONS[k + 2]``."""
 
 _TINY = 1e-300
 _NONE = np.zeros(0, dtype=int)
+_EMPTY = np.zeros(0)
+_NONE.flags.writeable = _EMPTY.flags.writeable = False
 _LINE_PAIRS = tuple(np.triu_indices(k, 1) for k in range(17))
 _WALL_NORMALS = np.array([[1.0, 0.0], [-1.0, 0.0], [0.0, 1.0], [0.0, -1.0]])
 
@@ -291,6 +297,8 @@ class Barrier:
         self._pair_reach = 2.0 * float(self.vmax.max()) * horizon + 1e-9
         self._pair_max = float(separation.max()) + self._pair_reach
         self._uniform = bool(np.all(separation == separation.flat[0]))
+        self.pair_max = self._pair_max
+        """Robot pairs farther apart than this (metres) can bind no constraint this tick."""
 
     def neighbourhood(self, p: np.ndarray) -> Neighbourhood:
         """The constraints that can bind this tick.
@@ -304,14 +312,35 @@ class Barrier:
         Example:
             near = barrier.neighbourhood(positions)
         """
+        return self.near(p, None)
+
+    def near(self, p: np.ndarray, scan: Scan | None) -> Neighbourhood:
+        """:meth:`neighbourhood`, using what a small team's scan already found.
+
+        Args:
+            p: (N, 2) robot centres, metres; ``scan``: ``SmallTeam.scan(p)`` (its pairs, and
+                nothing static when ``scan.static`` is False), or None.
+
+        Returns:
+            The nearby pairs, circles, polygon edges and inside-polygon robots.
+
+        Example:
+            near = barrier.near(positions, small.scan(positions))
+        """
         g = self.geo
         x, y = p[:, 0], p[:, 1]
-        pairs = cKDTree(p).query_pairs(self._pair_max, output_type="ndarray")
-        pi, pj = pairs[:, 0], pairs[:, 1]
+        if scan is not None:  # the pairs within pair_max, in query_pairs' order for one leaf
+            pi, pj = np.array(scan.pi, dtype=np.intp), np.array(scan.pj, dtype=np.intp)
+        else:
+            pairs = cKDTree(p).query_pairs(self._pair_max, output_type="ndarray")
+            pi, pj = pairs[:, 0], pairs[:, 1]
         pd = np.hypot(x[pi] - x[pj], y[pi] - y[pj])
         if not self._uniform:
             k = np.flatnonzero(pd < self.ds[pi, pj] + self._pair_reach)
             pi, pj, pd = pi[k], pj[k], pd[k]
+        if scan is not None and not scan.static:
+            e = _EMPTY
+            return Neighbourhood(pi, pj, pd, _NONE, _NONE, e, _NONE, _NONE, e, e, e, _NONE, _NONE)
         ins_r, ins_p = g.inside_pairs(x, y) if len(g.pkind) else (_NONE, _NONE)
         xc, yc = x[:, None], y[:, None]
         big = self._big
@@ -350,17 +379,36 @@ class Barrier:
         Example:
             ci, ax, ay, b, kind, other = barrier.constraints(positions, near)
         """
+        return self.half_spaces(p, near, walls=True)
+
+    def half_spaces(
+        self, p: np.ndarray, near: Neighbourhood, *, walls: bool
+    ) -> tuple[np.ndarray, ...]:
+        """:meth:`constraints`; ``walls=False`` (no wall within reach: ``Scan.walls`` False)
+        skips the wall tests.
+
+        Args:
+            p: (N, 2) robot centres, metres; ``near``: ``self.neighbourhood(p)``; ``walls``:
+                whether any robot may be within reach of a wall.
+
+        Returns:
+            (robot row, a_x, a_y, b in m/s, kind, other id or -1), each (C,).
+
+        Example:
+            ci, ax, ay, b, kind, other = barrier.half_spaces(positions, near, walls=scan.walls)
+        """
         g = self.geo
         x, y = p[:, 0], p[:, 1]
         req = self.req
-        hw = np.concatenate(
-            (x - self.lo[:, 0], self.hi[:, 0] - x, y - self.lo[:, 1], self.hi[:, 1] - y)
-        )
-        w = np.flatnonzero(hw < self._reach4)
-        wk, wr = np.divmod(w, len(x))
-        parts = [
-            (wr, _WALL_NORMALS[wk, 0], _WALL_NORMALS[wk, 1], hw[w], wk * 0 + KIND_ARENA, wk * 0 - 1)
-        ]
+        parts = []
+        if walls:
+            hw = np.concatenate(
+                (x - self.lo[:, 0], self.hi[:, 0] - x, y - self.lo[:, 1], self.hi[:, 1] - y)
+            )
+            w = np.flatnonzero(hw < self._reach4)
+            wk, wr = np.divmod(w, len(x))
+            parts.append((wr, _WALL_NORMALS[wk, 0], _WALL_NORMALS[wk, 1], hw[w],
+                          wk * 0 + KIND_ARENA, wk * 0 - 1))  # fmt: skip
         if len(near.circ_r):
             r, k = near.circ_r, near.circ_k
             d = np.maximum(near.circ_d, _TINY)
@@ -385,6 +433,8 @@ class Barrier:
             ij = np.concatenate((i, j))
             parts.append((ij, np.concatenate((nx, -nx)), np.concatenate((ny, -ny)),
                           np.concatenate((h, h)), ij * 0 + KIND_SEPARATION, self.ids[np.concatenate((j, i))]))  # fmt: skip
+        if not parts:
+            return _NONE, _EMPTY, _EMPTY, _EMPTY, _NONE, _NONE
         ci, ax, ay, h, kind, other = (np.concatenate(c) for c in zip(*parts, strict=True))
         return ci, ax, ay, -self.gamma * h, kind, other
 

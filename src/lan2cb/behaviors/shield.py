@@ -27,6 +27,7 @@ from .barrier import (
     swept_edge_distance,
     swept_pair_distance2,
 )
+from .smallteam import MAX_ROBOTS, SmallTeam, limit_rows
 
 REASONS = ("speed", "accel", "arena", "obstacle", "forbidden", "separation")
 """Intervention reasons (a barrier constraint kind ``k`` has reason ``REASONS[k + 2]``)."""
@@ -44,6 +45,8 @@ DETAILS = (
 
 D_NONFINITE, D_SPEED, D_ACCEL, D_ACCEL_SAFETY, D_BARRIER, D_STEP, D_STOP = range(7)
 _STEP_PASSES = 3
+_FEW_ROWS = 8
+"""Up to this many robots over the acceleration limit are limited in plain Python floats."""
 _BISECTIONS = 10
 
 
@@ -199,7 +202,7 @@ def _step_terms(
     move = speed * dt * (1.0 + 1e-9) + 1e-12
     terms = []
     r, k = near.circ_r, near.circ_k
-    m = np.flatnonzero(near.circ_d - move[r] < b.req[r] + g.cr[k])
+    m = np.flatnonzero(near.circ_d - move[r] < b.req[r] + g.cr[k]) if len(r) else r
     if len(m):
         r, k = r[m], k[m]
         args = (g.cx[k], g.cy[k], x[r], y[r])
@@ -208,7 +211,7 @@ def _step_terms(
             _StepTerm(r, None, g.ckind[k] + 2, g.cid[k], -1, _circle_clearance, args, need)
         )
     r, e = near.edge_r, near.edge_e
-    m = np.flatnonzero(near.edge_d - move[r] < b.req[r])
+    m = np.flatnonzero(near.edge_d - move[r] < b.req[r]) if len(r) else r
     if len(m):
         r, e = r[m], e[m]
         pk = g.epoly[e]
@@ -228,6 +231,8 @@ def _step_terms(
         need = _need(depth, args, np.full(len(r), -np.inf), np.full(len(r), np.inf))
         terms.append(_StepTerm(r, None, g.pkind[pk] + 2, g.pid[pk], -1, depth, args, need))
     i, j = near.pair_i, near.pair_j
+    if not len(i):
+        return terms
     ds = b.ds[i, j]
     m = np.flatnonzero(near.pair_d - move[i] - move[j] < ds)
     if len(m):
@@ -239,19 +244,24 @@ def _step_terms(
 
 
 def _step_check(
-    b: Barrier, p: np.ndarray, v: np.ndarray, near: Neighbourhood, dt: float, rec: _Records
-) -> np.ndarray:
+    b: Barrier, p: np.ndarray, v: np.ndarray, near: Neighbourhood, dt: float, rec: _Records,
+    walls: bool = True,
+) -> np.ndarray:  # fmt: skip
     """Make every straight step ``p -> p + v dt`` clear (see the module docstring); returns new v.
 
-    Walls: the velocity is clipped per axis. Others: a few passes scale each offending robot by the
-    largest clear fraction of its step (both robots of a pair); any robot still offending after
-    that is stopped, repeatedly, which ends because a stopped robot passes every static check and
-    two stopped robots keep their distance."""
-    w = np.minimum(np.maximum(v, (np.minimum(p, b.lo) - p) / dt), (np.maximum(p, b.hi) - p) / dt)
-    clipped = np.flatnonzero((w[:, 0] != v[:, 0]) | (w[:, 1] != v[:, 1]))
-    rec.add(clipped, 2, -1, D_STEP)
-    v = w
+    Walls (unless ``walls`` is False: none within reach): the velocity is clipped per axis.
+    Others: a few passes scale each offending robot by the largest clear fraction of its step
+    (both robots of a pair); any robot still offending after that is stopped, repeatedly, which
+    ends because a stopped robot passes every static check and two stopped robots keep their
+    distance."""
+    if walls:
+        lo, hi = (np.minimum(p, b.lo) - p) / dt, (np.maximum(p, b.hi) - p) / dt
+        w = np.minimum(np.maximum(v, lo), hi)
+        rec.add(np.flatnonzero((w[:, 0] != v[:, 0]) | (w[:, 1] != v[:, 1])), 2, -1, D_STEP)
+        v = w
     terms = _step_terms(b, p, np.sqrt(v[:, 0] ** 2 + v[:, 1] ** 2), near, dt)
+    if not terms:
+        return v
     for attempt in range(_STEP_PASSES + len(v) + 1):
         bad = [t.bad(v, dt) for t in terms]
         if not any(len(s) for s in bad):
@@ -271,6 +281,39 @@ def _step_check(
             v[t.ri] = 0.0
             if t.rj is not None:
                 v[t.rj] = 0.0
+    return v
+
+
+def _barrier(
+    b: Barrier, p: np.ndarray, u: np.ndarray, near: Neighbourhood, walls: bool, rec: _Records
+) -> np.ndarray:
+    """The barrier-certificate QP over every constraint of ``near`` (and the walls); returns v
+    (``u`` itself when no constraint is violated)."""
+    ci, ax, ay, bb, kind, other = b.half_spaces(p, near, walls=walls)
+    hit = np.flatnonzero(bb - (ax * u[ci, 0] + ay * u[ci, 1]) > 1e-9)
+    if not len(hit):
+        return u
+    rec.add(ci[hit], kind[hit] + 2, other[hit], D_BARRIER)
+    return _clamp_speed(solve_qp(u, ci, ax, ay, bb, b.vmax), b.vmax, None)
+
+
+def _pairs_and_walls(
+    b: Barrier, small: SmallTeam, p: np.ndarray, u: np.ndarray, near: Neighbourhood,
+    walls: bool, dt: float, rec: _Records,
+) -> np.ndarray:  # fmt: skip
+    """:func:`_barrier` then :func:`_step_check` when only walls and robot pairs are near: the
+    same arithmetic in plain Python floats, numpy only for the QP and for steps to shorten."""
+    pts, ul = p.tolist(), u.tolist()
+    cons = small.half_spaces(pts, near, walls)
+    hit = [c for c in cons if c[3] - (c[1] * ul[c[0]][0] + c[2] * ul[c[0]][1]) > 1e-9]
+    v = u
+    if hit:
+        rec.add(np.array([c[0] for c in hit]), np.array([c[4] + 2 for c in hit]),
+                np.array([c[5] for c in hit]), D_BARRIER)  # fmt: skip
+        ci, ax, ay, bb = (np.array(col) for col in list(zip(*cons, strict=True))[:4])
+        v = _clamp_speed(solve_qp(u, ci, ax, ay, bb, b.vmax), b.vmax, None)
+    if not small.steps_clear(pts, v.tolist(), near, walls, dt):
+        v = _step_check(b, p, v, near, dt, rec, walls)
     return v
 
 
@@ -321,7 +364,10 @@ class Shield:
             world, _separation(world), margin=self.margin, gamma=self.gamma, dt=self.dt
         )
         self._dv = np.array([r.max_accel for r in world.robots], dtype=np.float64) * self.dt
+        self._dv_tol = self._dv + 1e-12  # a jump above it is limited
+        self._limits = np.concatenate((self._b.vmax, self._b.vmax, self._dv_tol))
         self._ids = [r.id for r in world.robots]
+        self._small = SmallTeam(self._b) if len(self._ids) <= MAX_ROBOTS else None
 
     def filter(
         self, positions: np.ndarray, desired: np.ndarray, previous: np.ndarray | None = None
@@ -349,32 +395,54 @@ class Shield:
         b = self._b
         n = len(self._ids)
         p = _rows(positions, "positions", n)
-        if not np.isfinite(p).all():
+        scan = None if self._small is None else self._small.scan(p)
+        quiet = scan is not None and scan.quiet  # only ever True for finite positions
+        if not quiet and not np.isfinite(p).all():
             raise Lan2cbError("shield positions must be finite numbers (metres)")
         raw = _rows(desired, "desired", n)
+        prev = None if previous is None else _rows(previous, "previous", n)
+        plain = self._within_limits(raw, prev)  # then no speed or acceleration limit applies
+        if plain and quiet:
+            return ShieldResult(raw.copy(), np.zeros(n, dtype=bool), [])
         rec = _Records()
         u = raw.copy()
-        bad = ~np.isfinite(u).all(axis=1)
-        if bad.any():
-            u[bad] = 0.0
-            rec.add(np.flatnonzero(bad), 0, -1, D_NONFINITE)
-        u = _clamp_speed(u, b.vmax, rec)
-        prev = None if previous is None else _rows(previous, "previous", n)
-        if prev is not None:
-            u, prev = self._limit_accel(u, prev, rec)
-        near = b.neighbourhood(p)
-        ci, ax, ay, bb, kind, other = b.constraints(p, near)
-        hit = np.flatnonzero(bb - (ax * u[ci, 0] + ay * u[ci, 1]) > 1e-9)
-        rec.add(ci[hit], kind[hit] + 2, other[hit], D_BARRIER)
-        v = u if not len(hit) else _clamp_speed(solve_qp(u, ci, ax, ay, bb, b.vmax), b.vmax, None)
-        v = _step_check(
-            b, p, v, near, self.dt, rec
-        )  # only shrinks velocities: speed stays in limits
+        bad = None
+        if not plain:
+            bad = ~np.isfinite(u).all(axis=1)
+            if bad.any():
+                u[bad] = 0.0
+                rec.add(np.flatnonzero(bad), 0, -1, D_NONFINITE)
+            u = _clamp_speed(u, b.vmax, rec)
+            if prev is not None:
+                u, prev = self._limit_accel(u, prev, rec)
+        if quiet:  # nothing within reach: u passes unchanged
+            v = u
+        else:
+            near = b.near(p, scan)
+            walls = scan is None or scan.walls
+            if self._small is not None and scan is not None and not scan.static:
+                v = _pairs_and_walls(b, self._small, p, u, near, walls, self.dt, rec)
+            else:
+                v = _barrier(b, p, u, near, walls, rec)
+                v = _step_check(b, p, v, near, self.dt, rec, walls)  # only shrinks velocities
+        if plain and v is u:  # nothing changed
+            return ShieldResult(v, np.zeros(n, dtype=bool), rec.build(self._ids))
         if prev is not None:
             jump = np.hypot(v[:, 0] - prev[:, 0], v[:, 1] - prev[:, 1])
             rec.add(np.flatnonzero(jump > self._dv + 1e-9), 1, -1, D_ACCEL_SAFETY)
         diff = np.maximum(np.abs(v[:, 0] - raw[:, 0]), np.abs(v[:, 1] - raw[:, 1]))
-        return ShieldResult(v, bad | (diff > 1e-9), rec.build(self._ids))
+        modified = diff > 1e-9 if bad is None else bad | (diff > 1e-9)
+        return ShieldResult(v, modified, rec.build(self._ids))
+
+    def _within_limits(self, u: np.ndarray, prev: np.ndarray | None) -> bool:
+        """True when every row of ``u`` is finite, within ``max_speed`` and within
+        ``max_accel * dt`` of a finite ``prev`` row no faster than ``max_speed``: then neither the
+        speed clamp nor the acceleration limit changes it (the same tests, elementwise)."""
+        if prev is None:
+            a, limit = u, self._b.vmax
+        else:
+            a, limit = np.concatenate((u, prev, u - prev)), self._limits
+        return np.count_nonzero(np.hypot(a[:, 0], a[:, 1]) <= limit) == len(a)  # NaN, inf fail
 
     def _limit_accel(
         self, u: np.ndarray, prev: np.ndarray, rec: _Records
@@ -383,12 +451,17 @@ class Shield:
 
         Returns it and ``prev`` as used: rows not finite become NaN (no limit), faster ones are
         scaled to ``max_speed``."""
-        prev = np.where(np.isfinite(prev).all(axis=1)[:, None], prev, np.nan)
-        prev = _clamp_speed(prev, self._b.vmax, None)
+        vmax = self._b.vmax
+        if np.count_nonzero(np.hypot(prev[:, 0], prev[:, 1]) <= vmax) != len(prev):
+            prev = np.where(np.isfinite(prev).all(axis=1)[:, None], prev, np.nan)
+            prev = _clamp_speed(prev, vmax, None)
         jump = np.hypot(u[:, 0] - prev[:, 0], u[:, 1] - prev[:, 1])
-        over = np.flatnonzero(jump > self._dv + 1e-12)  # NaN rows are never over
+        over = np.flatnonzero(jump > self._dv_tol)  # NaN rows are never over
         if not len(over):
             return u, prev
+        if len(over) <= _FEW_ROWS:
+            rec.add(over, 1, -1, D_ACCEL)
+            return limit_rows(u, prev, jump, over.tolist(), vmax, self._dv), prev
         cx, cy, r1, r2 = prev[over, 0], prev[over, 1], self._b.vmax[over], self._dv[over]
         f = r2 / jump[over]
         yx, yy = cx + (u[over, 0] - cx) * f, cy + (u[over, 1] - cy) * f  # onto the accel disc

@@ -16,7 +16,7 @@ step): a faster disc could cross a thin obstacle within one tick and be pushed o
 from __future__ import annotations
 
 import math
-from collections.abc import Sequence
+from collections.abc import Iterable, Sequence
 
 import numpy as np
 
@@ -33,6 +33,12 @@ _SAFE, _UNSAFE = 1, 2
 
 _GRID_CELLS = 250_000
 """Upper bound on the number of cells of the broad-phase grid."""
+
+_FEW_TESTS = 64
+"""Up to this many (disc, obstacle) pairs the broad phase tests bounding boxes in plain Python."""
+
+_NO_ROWS = np.zeros(0, dtype=np.intp)
+_NO_ROWS.flags.writeable = False
 
 
 def _complex(points: np.ndarray) -> np.ndarray:
@@ -77,7 +83,10 @@ class Collider:
         r = self.radii[:, None]
         self._lo = np.array([arena.xmin, arena.ymin]) + r
         self._hi = np.array([arena.xmax, arena.ymax]) - r
+        self._bounds = (self._lo.tolist(), self._hi.tolist())
         self._n_obs = len(obstacles)
+        self._boxes: list[tuple[float, float, float, float]] = []
+        self._few = True
         if not obstacles:
             return
         rmax = float(self.radii.max(initial=0.0))
@@ -112,6 +121,11 @@ class Collider:
         with np.errstate(divide="ignore", invalid="ignore"):
             self._slope = np.where(self._e.imag != 0, self._e.real / self._e.imag, 0.0)
         self._init_grid(arena, obstacles, rmax)
+        # The same reach as the grid, as boxes: a disc overlapping an obstacle is in its box.
+        reach = rmax + 1e-6
+        for x0, y0, x1, y1 in (o.bounds for o in obstacles):
+            self._boxes.append((x0 - reach, y0 - reach, x1 + reach, y1 + reach))
+        self._few = len(self.radii) * len(obstacles) <= _FEW_TESTS
 
     def _init_grid(self, arena: Arena, obstacles: Sequence[Obstacle], rmax: float) -> None:
         """Flags of the grid cells within reach (rmax) of some obstacle's bounding box."""
@@ -133,10 +147,68 @@ class Collider:
         self._grid_max = np.array([nx - 1, ny - 1])
 
     def _near(self, p: np.ndarray) -> np.ndarray:
-        """Rows of ``p`` (P, 2) whose grid cell is within reach of an obstacle."""
+        """Rows of ``p`` (P, 2) whose grid cell (or, few discs, box) is within reach of an
+        obstacle: every disc that may overlap one."""
+        if self._few:
+            rows = self._near_rows(p.tolist())
+            return np.array(rows, dtype=np.intp) if rows else _NO_ROWS
         cell = ((p - self._grid_origin) * self._grid_inv).astype(np.intp)
         np.clip(cell, 0, self._grid_max, out=cell)
         return np.flatnonzero(self._grid[cell[:, 0] * self._grid_ny + cell[:, 1]])
+
+    def _near_rows(self, pts: Iterable[Sequence[float]]) -> list[int]:
+        """Rows of the [x, y] points inside some obstacle's box grown by the largest radius."""
+        rows = []
+        for r, (x, y) in enumerate(pts):
+            for x0, y0, x1, y1 in self._boxes:
+                if x0 < x < x1 and y0 < y < y1:
+                    rows.append(r)
+                    break
+        return rows
+
+    def obstacle_box(self) -> tuple[float, float, float, float]:
+        """(xmin, ymin, xmax, ymax) in metres of all obstacles, grown by the largest radius.
+
+        Returns:
+            A box that holds every disc centre that may overlap an obstacle (an empty box, min
+            above max, when there is no obstacle).
+
+        Example:
+            x0, y0, x1, y1 = collider.obstacle_box()
+        """
+        if not self._boxes:
+            return (math.inf, math.inf, -math.inf, -math.inf)
+        x0, y0, x1, y1 = zip(*self._boxes, strict=True)
+        return (min(x0), min(y0), max(x1), max(y1))
+
+    def arena_bounds(self) -> tuple[list[list[float]], list[list[float]]]:
+        """Per disc, the lowest and highest allowed centre [x, y] in metres (plain lists).
+
+        Returns:
+            (lo, hi), each P lists [x, y]: the arena shrunk by each disc's radius.
+
+        Example:
+            lo, hi = collider.arena_bounds()
+        """
+        return self._bounds
+
+    def maybe_touching(self, pts: Iterable[Sequence[float]]) -> bool:
+        """Whether some disc may overlap an obstacle (a cheap, conservative box test).
+
+        Args:
+            pts: P disc centres (x, y) in metres, in row order.
+
+        Returns:
+            False when :meth:`resolve` would only clamp the discs into the arena.
+
+        Example:
+            if collider.maybe_touching(points): collider.resolve(positions)
+        """
+        if not self._n_obs:
+            return False
+        if self._few:
+            return bool(self._near_rows(pts))
+        return bool(len(self._near(np.array(list(pts), dtype=np.float64).reshape(-1, 2))))
 
     def _signed(self, z: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
         """For points z (Q,): nearest points (Q, S), distances (Q, S), inside (Q, O), sd (Q, O).

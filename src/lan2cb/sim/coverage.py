@@ -9,7 +9,9 @@ True.
 All regions normally share one lattice over their joint bounding box (one seen flag per lattice
 cell, so overlapping regions share cells); when that box would be huge, each region gets its own.
 Per tick and per lattice, only robots near the lattice are considered, and for each of them the
-cells of a precomputed square stencil around it: a handful of numpy operations, no shapely.
+cells of a precomputed square stencil around it: a handful of numpy operations, no shapely. A
+robot standing where it was at the last update is skipped (it would mark the same cells), and
+fractions are cached until a cell may have changed.
 """
 
 from __future__ import annotations
@@ -27,10 +29,16 @@ from ..world.model import Region
 MAX_SHARED_CELLS = 4_000_000
 """Largest shared lattice (cells); beyond it every region is rasterised on its own lattice."""
 
+_FEW = 16
+"""Up to this many robots are handled one by one: only those that moved, and each only when the
+lattice window of its stencil still holds an unseen cell."""
+
 
 @dataclass
 class _Lattice:
-    """Square cells of side ``cell`` from (x0, y0); ``seen`` has one extra dump slot at the end."""
+    """Square cells of side ``cell`` from (x0, y0); ``seen`` has one extra dump slot at the end,
+    and ``grid`` is the (nx, ny) view of the others. Cells of no region are flagged seen from the
+    start (nothing reads them), so a window of ``grid`` that is all True has nothing to mark."""
 
     x0: float
     y0: float
@@ -38,9 +46,16 @@ class _Lattice:
     ny: int
     cell: float
     seen: np.ndarray = field(init=False)
+    grid: np.ndarray = field(init=False)
+    xc: np.ndarray = field(init=False)
+    yc: np.ndarray = field(init=False)
 
     def __post_init__(self) -> None:
         self.seen = np.zeros(self.nx * self.ny + 1, dtype=bool)
+        self.grid = self.seen[:-1].reshape(self.nx, self.ny)
+        # Cell centres along each axis, computed as in CoverageTracker._mark.
+        self.xc = (np.arange(self.nx) + 0.5) * self.cell + self.x0
+        self.yc = (np.arange(self.ny) + 0.5) * self.cell + self.y0
 
     @property
     def box(self) -> tuple[float, float, float, float]:
@@ -123,6 +138,15 @@ class CoverageTracker:
         sc = s[:, None]
         self._box = (b[:, 0] - sc, b[:, 2] + sc, b[:, 1] - sc, b[:, 3] + sc)  # each (N, R)
         self._region_lattice = np.array([c.lattice for c in self._cells], dtype=int)
+        for li, lat in enumerate(self._lattices):
+            lat.seen[:] = True
+            for cells in self._cells:
+                if cells.lattice == li:
+                    lat.seen[cells.flat] = False
+        self._last: np.ndarray | None = None  # robot positions of the previous update
+        self._last_pts: list[list[float]] | None = None  # the same, few robots
+        self._clear: list[list[tuple[int, int] | None]] = [[None] * len(s) for _ in self._lattices]
+        self._fractions: dict[int, float] | None = None  # cache, dropped when a cell may change
 
     def update(self, robots: np.ndarray) -> None:
         """Marks every cell within a robot's sensing radius as seen.
@@ -135,25 +159,78 @@ class CoverageTracker:
         """
         if not self._cells:
             return
+        robots = np.array(robots, dtype=np.float64)  # a copy, kept for the next update
+        if len(robots) <= _FEW and robots.shape == (len(self._s), 2):
+            self._update_few(robots, robots.tolist())
+            return
+        last, self._last = self._last, robots
+        s2, box = self._s2, self._box
+        if last is not None and last.shape == robots.shape:
+            # A robot where it was at the last update would mark the same cells again: skip it.
+            moved = np.flatnonzero((robots[:, 0] != last[:, 0]) | (robots[:, 1] != last[:, 1]))
+            if not len(moved):
+                return
+            if len(moved) < len(robots):
+                robots, s2, box = robots[moved], s2[moved], tuple(b[moved] for b in box)
         px, py = robots[:, 0, None], robots[:, 1, None]
-        bx0, bx1, by0, by1 = self._box
-        near = (px >= bx0) & (px <= bx1) & (py >= by0) & (py <= by1)  # (N, R)
-        if len(self._lattices) == 1:
-            self._mark_near(self._lattices[0], robots, near.any(axis=1))
-        else:
-            for li, lat in enumerate(self._lattices):
-                self._mark_near(lat, robots, near[:, self._region_lattice == li].any(axis=1))
-        if len(self._points):
-            d2 = (px - self._points[:, 0]) ** 2 + (py - self._points[:, 1]) ** 2
-            self._point_seen |= (d2 <= self._s2[:, None]).any(axis=0)
+        bx0, bx1, by0, by1 = box
+        near = (px >= bx0) & (px <= bx1) & (py >= by0) & (py <= by1)  # (n, R)
+        for li, lat in enumerate(self._lattices):
+            m = (near if len(self._lattices) == 1 else near[:, self._region_lattice == li]).any(1)
+            if m.all():
+                self._mark(lat, robots, s2)
+            elif m.any():
+                self._mark(lat, robots[m], s2[m])
+        self._mark_points(robots, s2)
 
-    def _mark_near(self, lat: _Lattice, robots: np.ndarray, near: np.ndarray) -> None:
-        if near.all():
-            self._mark(lat, robots, self._s2)
-        elif near.any():
-            self._mark(lat, robots[near], self._s2[near])
+    def _update_few(self, robots: np.ndarray, pts: list[list[float]]) -> None:
+        """:meth:`update` for a few robots (``pts``: ``robots.tolist()``, both left unchanged
+        afterwards): in plain Python, only the robots that moved since the last update and whose
+        stencil window on a lattice still holds an unseen cell."""
+        if not self._cells:
+            return
+        last, self._last_pts = self._last_pts, pts
+        if pts == last:
+            return
+        rows = [r for r, p in enumerate(pts) if last is None or p != last[r]]
+        if not rows:
+            return
+        for li, lat in enumerate(self._lattices):
+            for r in rows:
+                self._mark_one(li, lat, r, *pts[r])
+        if len(self._points):
+            self._mark_points(robots[rows], self._s2[rows])
+
+    def _mark_one(self, li: int, lat: _Lattice, r: int, x: float, y: float) -> None:
+        """:meth:`_mark` for robot ``r`` at (x, y) m on lattice ``li``, on the window of its
+        stencil and only when that window holds an unseen cell (``_clear`` remembers the last
+        stencil centre cell whose window was all seen)."""
+        if not (math.isfinite(x) and math.isfinite(y)):
+            return  # such a robot is near no region
+        inv, k = 1.0 / lat.cell, len(self._offsets) // 2
+        i, j = math.floor((x - lat.x0) * inv), math.floor((y - lat.y0) * inv)
+        clear = self._clear[li]
+        if clear[r] == (i, j):
+            return
+        i0, i1, j0, j1 = max(i - k, 0), max(i + k + 1, 0), max(j - k, 0), max(j + k + 1, 0)
+        win = lat.grid[i0:i1, j0:j1]
+        if np.count_nonzero(win) == win.size:  # also when off the lattice
+            clear[r] = (i, j)
+            return
+        self._fractions = None
+        dx = lat.xc[i0:i1] - x
+        dy = lat.yc[j0:j1] - y
+        win |= dy * dy <= (float(self._s2[r]) - dx * dx)[:, None]
+
+    def _mark_points(self, robots: np.ndarray, s2: np.ndarray) -> None:
+        if len(self._points):
+            px, py = robots[:, 0, None], robots[:, 1, None]
+            d2 = (px - self._points[:, 0]) ** 2 + (py - self._points[:, 1]) ** 2
+            self._point_seen |= (d2 <= s2[:, None]).any(axis=0)
+            self._fractions = None
 
     def _mark(self, lat: _Lattice, pts: np.ndarray, s2: np.ndarray) -> None:
+        self._fractions = None
         c, off = lat.cell, self._offsets
         x, y = pts[:, 0, None], pts[:, 1, None]
         i = np.floor((x - lat.x0) * (1.0 / c)).astype(np.intp) + off  # (n, 2k+1)
@@ -191,8 +268,17 @@ class CoverageTracker:
         Example:
             done = tracker.fraction(2) >= 0.95
         """
-        cells = self._region(region_id)
-        return int(np.count_nonzero(self._seen(cells))) / len(cells.flat)
+        self._region(region_id)  # UnknownIdError
+        return self._all_fractions()[region_id]
+
+    def _all_fractions(self) -> dict[int, float]:
+        """Coverage per region id, cached until a cell may have changed."""
+        if self._fractions is None:
+            self._fractions = {
+                rid: int(np.count_nonzero(self._seen(cells))) / len(cells.flat)
+                for rid, cells in zip(self.region_ids, self._cells, strict=True)
+            }
+        return self._fractions
 
     def fractions(self) -> dict[int, float]:
         """Coverage of every tracked region.
@@ -203,7 +289,7 @@ class CoverageTracker:
         Example:
             worst = min(tracker.fractions().values())
         """
-        return {rid: self.fraction(rid) for rid in self.region_ids}
+        return dict(self._all_fractions())
 
     def cells(self, region_id: int) -> np.ndarray:
         """Centres of the region's coverage cells.

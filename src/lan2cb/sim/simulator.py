@@ -10,6 +10,8 @@ One :meth:`Simulator.step` advances the world by ``world.dt`` seconds:
 
 The simulator does NOT limit acceleration and does NOT separate robots from each other or from
 objects: the safety shield, applied to the commands before :meth:`Simulator.step`, does that.
+A few holonomic robots in a world without objects are stepped in plain Python floats
+(:mod:`.few`), with the same results.
 """
 
 from __future__ import annotations
@@ -22,6 +24,7 @@ from ..errors import CommandError, CoverageDisabledError, SimulatorSetupError, U
 from ..world.model import World
 from .collisions import Collider
 from .coverage import CoverageTracker
+from .few import MAX_ROBOTS, FewRobots
 from .herding import Herd
 from .targets import Targets
 from .trajectory import Trajectory
@@ -40,6 +43,14 @@ def _index(rows: np.ndarray) -> slice | np.ndarray:
 def _frozen(a: np.ndarray) -> np.ndarray:
     a.flags.writeable = False
     return a
+
+
+def _finite_rows(v: np.ndarray) -> np.ndarray:
+    """``v`` (N, 2) with its rows that are not all finite replaced by zeros."""
+    finite = np.isfinite(v)
+    if np.count_nonzero(finite) != finite.size:
+        v = np.where(finite.all(axis=1, keepdims=True), v, 0.0)
+    return v
 
 
 class Simulator:
@@ -133,9 +144,15 @@ class Simulator:
         else:
             self._bounce_rows = None
 
+        self._few = (
+            FewRobots(self._max_speed, self._collider, self.dt)
+            if n <= MAX_ROBOTS and self._all_holo and not m
+            else None
+        )
         # Objects only need their centre inside the arena: settle every moving disc at t=0.
         self._collide(pos, pos.copy())
         self._set_state(pos, np.zeros((n + m, 2)), np.array([r.heading for r in robots], float))
+        self._pts = pos.tolist()  # the positions as lists, for the few-robot step
         self._tracker: CoverageTracker | None = None
         if coverage:
             sensing = np.array([r.sensing_radius for r in robots], dtype=np.float64)
@@ -237,6 +254,10 @@ class Simulator:
 
     def _command(self, velocities: object) -> np.ndarray:
         """Validated (N, 2) commands with non-finite rows replaced by zero."""
+        return _finite_rows(self._shaped(velocities))
+
+    def _shaped(self, velocities: object) -> np.ndarray:
+        """The commands as an (N, 2) float array (maybe not finite)."""
         try:
             v = np.asarray(velocities, dtype=np.float64)
         except (TypeError, ValueError) as exc:
@@ -248,9 +269,21 @@ class Simulator:
                 f"velocities must have shape ({self._n}, 2): one (vx, vy) row in m/s per robot, "
                 f"in world.robots order; got shape {v.shape}"
             )
-        if not np.isfinite(v).all():
-            v = np.where(np.isfinite(v).all(axis=1, keepdims=True), v, 0.0)
         return v
+
+    def _holonomic(self, v: np.ndarray, headings: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """Speed-clamped velocities of the holonomic robots and their new headings (a new array,
+        or ``headings`` itself when none moves)."""
+        sp = np.sqrt(np.einsum("ij,ij->i", v, v))
+        max_sp = self._max_speed if self._all_holo else self._max_speed[self._holo]
+        cmd = v * np.minimum(1.0, max_sp / np.maximum(sp, _STILL))[:, None]
+        moving = sp > _STILL
+        count = np.count_nonzero(moving)
+        if count == len(v):
+            headings = np.arctan2(v[:, 1], v[:, 0])
+        elif count:
+            headings = np.where(moving, np.arctan2(v[:, 1], v[:, 0]), headings)
+        return cmd, headings
 
     def _unicycle(self, u: np.ndarray, headings: np.ndarray) -> np.ndarray:
         """Velocities of the unicycle robots; updates their rows of ``headings`` in place."""
@@ -288,35 +321,58 @@ class Simulator:
         Example:
             sim.step(np.tile([0.5, 0.0], (len(sim.robot_ids), 1)))
         """
+        if self._few is not None:
+            self._step_few(self._few, self._shaped(velocities))
+            return
         v = self._command(velocities)
         n, dt = self._n, self.dt
         old = self._pos
-        headings = self._headings.copy()
-        cmd = np.empty_like(v)
-        hv = v if self._all_holo else v[self._holo]
-        sp = np.sqrt(np.einsum("ij,ij->i", hv, hv))
-        max_sp = self._max_speed if self._all_holo else self._max_speed[self._holo]
-        scale = np.minimum(1.0, max_sp / np.maximum(sp, _STILL))
-        cmd[self._holo] = hv * scale[:, None]
-        moving = sp > _STILL
-        if moving.any():
-            hh = np.where(moving, np.arctan2(hv[:, 1], hv[:, 0]), headings[self._holo])
-            headings[self._holo] = hh
-        if not self._all_holo:
+        if self._all_holo:
+            cmd, headings = self._holonomic(v, self._headings)
+        else:
+            headings = self._headings.copy()
+            cmd = np.empty_like(v)
+            cmd[self._holo], headings[self._holo] = self._holonomic(
+                v[self._holo], headings[self._holo]
+            )
             cmd[self._uni] = self._unicycle(v[self._uni], headings)
-
-        new = old.copy()
-        new[:n] += cmd * dt
+        if len(old) == n:
+            new = old + cmd * dt
+        else:
+            new = old.copy()
+            new[:n] += cmd * dt
         if self._herd is not None:
             new[self._herd_rows] = self._herd.step(old[self._herd_rows], old[:n])
         if self._targets is not None:
             new[self._target_rows] = self._targets.step(old[self._target_rows], dt)
         self._collide(new, old)
         self._set_state(new, (new - old) / dt, headings)
+        self._advance(None)
+
+    def _step_few(self, few: FewRobots, v: np.ndarray) -> None:
+        """:meth:`step` of a few holonomic robots and no objects (see :mod:`.few`)."""
+        out = few.step(v, self._pos, self._pts, self._headings)
+        if out is None:
+            out = few.step(_finite_rows(v), self._pos, self._pts, self._headings)
+            assert out is not None
+        pos, vel, headings = out
+        pos.flags.writeable = vel.flags.writeable = False
+        self._pos = self._robot_pos = pos
+        self._vel = self._robot_vel = vel
+        if headings is not self._headings:
+            self._headings = _frozen(headings)
+        self._pts = pos.tolist()
+        self._advance(self._pts)
+
+    def _advance(self, pts: list[list[float]] | None) -> None:
+        """End of a step: clock, coverage (``pts``: robot centres as lists, if at hand), frame."""
         self.tick += 1
-        self.time = self.tick * dt
+        self.time = self.tick * self.dt
         if self._tracker is not None:
-            self._tracker.update(self._robot_pos)
+            if pts is None:
+                self._tracker.update(self._robot_pos)
+            else:
+                self._tracker._update_few(self._robot_pos, pts)
         if self._record and self.tick % self._record_every == 0:
             self._record_frame()
 

@@ -73,7 +73,8 @@ class Trajectory:
         self._t[k] = time
         self._r[k] = robots
         self._h[k] = headings
-        self._o[k] = objects
+        if self._o.shape[1]:
+            self._o[k] = objects
         self._len = k + 1
 
     def _grow(self) -> None:
