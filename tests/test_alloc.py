@@ -9,6 +9,10 @@ from dataclasses import asdict
 
 import numpy as np
 import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
+from scipy.optimize import linear_sum_assignment
+from scipy.spatial.distance import cdist
 
 from lan2cb.behaviors.alloc import Assignment, by_id, capt, crossings, min_conflict
 from lan2cb.errors import AllocationError
@@ -49,9 +53,94 @@ def test_crossings_counts_a_known_configuration() -> None:
     # Touching at an end point or sharing a goal is not a crossing.
     assert crossings([(0, 0), (1, 0)], [(1, 1), (1, 1)], [0, 1]) == 0
     assert crossings([(0, 0), (2, 0)], [(2, 2), (1, 1)], [0, 1]) == 0  # ends on the other path
-    # Collinear overlapping segments are not a proper crossing.
+    # Collinear paths driven the same way, one behind the other, are not counted (a convoy).
     assert crossings([(0, 0), (1, 0)], [(2, 0), (3, 0)], [0, 1]) == 0
     assert crossings(starts, goals, [0, -1, 2]) == 1
+
+
+def test_crossings_counts_collinear_overlaps() -> None:
+    on_x = [(0, 0), (1, 0)]
+    assert crossings(on_x, [(3, 0), (2, 0)], [0, 1]) == 1  # 1 -> 2 lies inside 0 -> 3
+    assert crossings(on_x, [(3, 0), (2, 0)], [1, 0]) == 0  # 0 -> 2 and 1 -> 3: a convoy
+    assert crossings([(0, 0), (3, 0)], [(2, 0), (1, 0)], [0, 1]) == 1  # head-on, overlap [1, 2]
+    assert crossings(on_x, [(2, 0), (1, 0)], [0, 1]) == 1  # robot 1 stays put inside 0 -> 2
+    assert crossings([(0, 0), (3, 0)], [(1, 0), (2, 0)], [0, 1]) == 0  # facing, disjoint
+    assert crossings(on_x, [(1, 0), (2, 0)], [0, 1]) == 0  # end to end: touch at one point
+    assert crossings([(0, 0), (2, 0)], [(1, 0), (1, 0)], [0, 1]) == 0  # shared goal
+    assert crossings([(0, 0), (1, 0.5)], [(3, 0), (2, 0.5)], [0, 1]) == 0  # parallel lines
+    # The same nested pair on a tilted line, and mixed with a proper crossing.
+    a = 0.7
+    u = (math.cos(a), math.sin(a))
+    tilt = [(5 + k * u[0], -2 + k * u[1]) for k in (0, 1, 3, 2)]
+    assert crossings(tilt[:2], tilt[2:], [0, 1]) == 1
+    assert crossings(tilt[:2], tilt[2:], [1, 0]) == 0
+    starts = [(0, 0), (1, 0), (0, 1), (0, 2)]
+    goals = [(3, 0), (2, 0), (1, 2), (1, 1)]
+    assert crossings(starts, goals, [0, 1, 2, 3]) == 2
+    assert crossings(starts, goals, min_conflict(starts, goals)) == 0
+
+
+def test_min_conflict_keeps_the_order_on_a_line() -> None:
+    # Every order has the same distance sum here; a plain min-sum solve sent the robot at 6
+    # through the robot parked at 5. The squared-distance tie-break keeps the order.
+    starts, goals = [(2, 0), (5, 0), (6, 0)], [(1, 0), (4, 0), (5, 0)]
+    assert min_conflict(starts, goals) == [0, 1, 2]
+    assert min_conflict([(0, 0), (1, 0)], [(3, 0), (2, 0)]) == [1, 0]
+    assert min_conflict([(0, 0), (1, 0)], [(2, 0), (1, 0)]) == [1, 0]
+    assert min_conflict([(0, 0), (1, 0)], [(2, 0), (3, 0)]) == [0, 1]
+
+
+_Case = tuple[list[tuple[float, float]], list[tuple[float, float]], list[int], list[int]]
+
+
+@st.composite
+def _collinear(draw: st.DrawFn, square: bool = False) -> _Case:
+    """Robots and goals at integer steps along one line: on the x axis, the y axis or at a
+    random angle, scaled and shifted. Returns (starts, goals, start steps, goal steps)."""
+    n = draw(st.integers(1, 6 if square else 9))
+    m = n if square else draw(st.integers(1, 9))
+    distinct = square or draw(st.booleans())  # duplicates excluded, or allowed
+    steps = st.integers(-25, 25)
+    ks = draw(st.lists(steps, min_size=n, max_size=n, unique=distinct))
+    kg = draw(st.lists(steps, min_size=m, max_size=m, unique=distinct))
+    angle = draw(st.sampled_from([0.0, math.pi / 2, None]))
+    if angle is None:
+        angle = draw(st.floats(0.0, 2 * math.pi))
+    h = draw(st.floats(0.01, 10.0))
+    ox, oy = draw(st.floats(-100, 100)), draw(st.floats(-100, 100))
+    ux, uy = h * math.cos(angle), h * math.sin(angle)
+    starts = [(ox + k * ux, oy + k * uy) for k in ks]
+    goals = [(ox + k * ux, oy + k * uy) for k in kg]
+    return starts, goals, ks, kg
+
+
+@settings(max_examples=300, derandomize=True, deadline=None)
+@given(_collinear())
+def test_min_conflict_never_makes_robots_pass_on_a_line(case: _Case) -> None:
+    starts, goals, _, _ = case
+    a = min_conflict(starts, goals)
+    assigned = [j for j in a if j >= 0]
+    assert len(assigned) == min(len(starts), len(goals)) == len(set(assigned))
+    assert crossings(starts, goals, a) == 0
+    # The tie-break costs nothing measurable: the distance sum is the minimal one.
+    d = cdist(np.array(starts), np.array(goals))
+    rows, cols = linear_sum_assignment(d)
+    assert _cost(starts, goals, a) <= d[rows, cols].sum() * (1 + 1e-7) + 1e-9
+
+
+@settings(max_examples=300, derandomize=True, deadline=None)
+@given(_collinear(square=True))
+def test_min_conflict_avoids_every_overlap_when_it_can(case: _Case) -> None:
+    # Stronger than ``crossings``: if some order has no two paths sharing more than a point
+    # (not even a convoy), min_conflict returns such an order.
+    starts, goals, ks, kg = case
+
+    def overlap_free(order: tuple[int, ...] | list[int]) -> bool:
+        segs = [sorted((ks[i], kg[j])) for i, j in enumerate(order)]
+        return all(min(a[1], b[1]) <= max(a[0], b[0]) for a, b in itertools.combinations(segs, 2))
+
+    if any(overlap_free(p) for p in itertools.permutations(range(len(ks)))):
+        assert overlap_free(min_conflict(starts, goals))
 
 
 def test_min_conflict_is_optimal_against_brute_force() -> None:

@@ -10,6 +10,7 @@ import pytest
 from lan2cb.behaviors import goals
 from lan2cb.errors import Lan2cbError
 from lan2cb.world import World, world_from_data
+from lan2cb.world.model import Region
 
 
 def test_visit_points_checks_and_converts() -> None:
@@ -67,6 +68,60 @@ def test_surround_circle_and_polygon(world: World) -> None:
     pts = goals.surround_region(lake, n=8, standoff=0.3)
     assert len(pts) == 8
     assert all(lake.distance(p) == pytest.approx(0.3, abs=1e-3) for p in pts)
+
+
+def _signed_area(points: list[tuple[float, float]]) -> float:
+    """Shoelace area of the closed ring through ``points``: > 0 when counter-clockwise."""
+    x, y = np.array(points, dtype=float).T
+    return 0.5 * float(np.sum(x * np.roll(y, -1) - np.roll(x, -1) * y))
+
+
+_TRIANGLE = [(4, 4), (6, 4), (5, 6)]
+_SQUARE = [(1, 1), (3, 1), (3, 3), (1, 3)]
+_L_SHAPE = [(0, 0), (4, 0), (4, 1), (1, 1), (1, 4), (0, 4)]
+_U_SHAPE = [(0, 0), (5, 0), (5, 4), (4, 4), (4, 1), (1, 1), (1, 4), (0, 4)]
+_STAR = [
+    (5 + r * math.cos(a), 5 + r * math.sin(a))
+    for k in range(10)
+    for a, r in [(math.pi / 2 + k * math.pi / 5, 2.0 if k % 2 == 0 else 0.8)]
+]
+_SHAPES = {
+    "circle": {"circle": {"center": (2, 3), "radius": 1.5}},
+    **{
+        f"{name}-{turn}": {"polygon": pts if turn == "ccw" else pts[::-1]}
+        for name, pts in [
+            ("triangle", _TRIANGLE),
+            ("square", _SQUARE),
+            ("L", _L_SHAPE),
+            ("U", _U_SHAPE),
+            ("star", _STAR),
+        ]
+        for turn in ("ccw", "cw")
+    },
+}
+
+
+@pytest.mark.parametrize("standoff", [0.0, 0.3, 1.0])
+@pytest.mark.parametrize("shape", list(_SHAPES), ids=list(_SHAPES))
+def test_surround_region_is_counter_clockwise(shape: str, standoff: float) -> None:
+    region = Region(id=0, **_SHAPES[shape])
+    pts = goals.surround_region(region, n=24, standoff=standoff)
+    assert len(pts) == 24
+    assert _signed_area(pts) > 0
+    tol = 1e-6 if standoff == 0 or region.circle is not None else 0.02  # buffer arcs are polygons
+    assert all(region.distance(p) == pytest.approx(standoff, abs=tol) for p in pts)
+
+
+@pytest.mark.parametrize("shape", list(_SHAPES), ids=list(_SHAPES))
+def test_boundary_points_are_counter_clockwise(shape: str) -> None:
+    assert _signed_area(Region(id=0, **_SHAPES[shape]).boundary_points(24)) > 0
+
+
+def test_formations_documented_counter_clockwise_are() -> None:
+    assert _signed_area(goals.circle_formation((1, 1), radius=2, n=5, phase=2.0)) > 0
+    for sides, n in [(3, 3), (4, 8), (6, 13)]:
+        pts = goals.polygon_formation((0, 0), radius=1.5, sides=sides, n=n, rotation=0.4)
+        assert _signed_area(pts) > 0
 
 
 @pytest.mark.parametrize(

@@ -20,6 +20,11 @@ from ..errors import AllocationError
 
 Point = tuple[float, float]
 
+_TIE_BREAK = 1e-7
+"""Weight of the sum of squared distances in ``min_conflict``'s cost (relative to d_max): large
+enough to beat rounding when robots are at least ~1/10,000 of the spread apart, small enough to
+keep the sum of distances minimal up to a relative 1e-7."""
+
 __all__ = ["Assignment", "by_id", "capt", "crossings", "min_conflict"]
 
 
@@ -122,12 +127,17 @@ def min_conflict(starts: Sequence[Sequence[float]], goals: Sequence[Sequence[flo
     """Assign goals so that the sum of straight-line distances is minimal (no crossing paths).
 
     Solves the linear assignment problem (Hungarian method, scipy ``linear_sum_assignment``) on
-    Euclidean start-goal distances. Property: in a min-sum-of-Euclidean-distances assignment no
+    Euclidean start-goal distances d. Ties (robots and goals on one line, where many orders give
+    the same sum) go to the smallest sum of squared distances: the cost is
+    d + 1e-7 * d^2 / d_max, so the distance sum is minimal up to a relative 1e-7. Properties: no
     two straight-line paths cross. If paths a->g1 and b->g2 crossed at a point p, swapping goals
     would give |a-g2| + |b-g1| < |a-p| + |p-g2| + |b-p| + |p-g1| = |a-g1| + |b-g2| (strict
-    triangle inequality), contradicting minimality. Paths may still touch at an end point, and
-    robots still need the shield when they pass close to each other. With more goals than robots
-    some goals stay unassigned; with more robots than goals some robots get -1.
+    triangle inequality), contradicting minimality. Robots on one line never have to pass each
+    other: they keep their order along it (no head-on paths, no path inside another, no robot
+    parked in another's path), though two robots driving the same way may share part of the line,
+    one behind the other. Paths may still touch at an end point, and robots still need the shield
+    when they pass close to each other. With more goals than robots some goals stay unassigned;
+    with more robots than goals some robots get -1.
 
     Args:
         starts: robot positions (x, y), metres, one per robot.
@@ -138,9 +148,18 @@ def min_conflict(starts: Sequence[Sequence[float]], goals: Sequence[Sequence[flo
 
     Example:
         goals_idx = min_conflict([(0, 0), (1, 0)], [(1, 1), (0, 1)])  # -> [1, 0]
+        goals_idx = min_conflict([(0, 0), (1, 0)], [(2, 0), (3, 0)])  # -> [0, 1], never [1, 0]
     """
     s, g = _starts_goals(starts, goals)
-    return _solve(cdist(s, g))
+    cost = cdist(s, g)
+    longest = float(cost.max()) if cost.size else 0.0
+    if longest > 0.0:
+        # Lexicographic objective: sum of distances first, then sum of squared distances.
+        # Computed in place: cost = d + (TIE_BREAK / d_max) * d^2.
+        tie = np.square(cost)
+        tie *= _TIE_BREAK / longest
+        cost += tie
+    return _solve(cost)
 
 
 def _speed_limits(max_speed: float | Sequence[float], n: int) -> np.ndarray:
@@ -206,10 +225,14 @@ def crossings(
     goals: Sequence[Sequence[float]],
     assignment: Sequence[int],
 ) -> int:
-    """Count the pairs of assigned straight-line paths that properly cross.
+    """Count the pairs of assigned straight-line paths that cross or make robots pass each other.
 
-    A proper crossing is an intersection at a single point interior to both segments; paths that
-    only touch (a shared goal, an end point on the other path) or are collinear do not count.
+    Counted: a proper crossing (an intersection at a single point interior to both segments), and
+    a collinear overlap in which the two robots must pass each other on their common line: the
+    paths overlap head-on, one path lies inside the other, or a robot that stays where it is (start
+    = goal) sits inside another's path. Not counted: paths that only touch (a shared goal, an end
+    point on the other path) and paths on one line driven the same way one behind the other (the
+    robots keep their order, as in a convoy).
 
     Args:
         starts: robot positions (x, y), metres, one per robot.
@@ -217,10 +240,11 @@ def crossings(
         assignment: one goal index per robot, -1 = no goal (as returned by the other functions).
 
     Returns:
-        The number of unordered pairs of robots whose start->goal segments cross.
+        The number of unordered pairs of robots whose start->goal segments cross or overlap.
 
     Example:
         n = crossings(starts, goals, min_conflict(starts, goals))  # -> 0
+        n = crossings([(0, 0), (1, 0)], [(3, 0), (2, 0)], [0, 1])  # -> 1 (path inside a path)
     """
     s, g = _starts_goals(starts, goals)
     if isinstance(assignment, str | bytes) or len(assignment) != len(s):
@@ -240,18 +264,37 @@ def crossings(
     p = s[keep]
     q = g[np.array(idx)[keep]]
     scale = max(1.0, float(np.abs(np.concatenate([p, q])).max()))
-    eps = 1e-12 * scale * scale
+    tol = 1e-12 * scale  # lengths below this are zero
+    eps = tol * scale  # cross products below this are zero (collinear)
+    e = q - p  # path vectors
+    length = np.hypot(e[:, 0], e[:, 1])
 
-    def orient(a: np.ndarray, b: np.ndarray, c: np.ndarray) -> np.ndarray:
-        # Sign of the cross product (b - a) x (c - a); broadcasting a, b over rows, c over columns.
-        v = (b[:, None, 0] - a[:, None, 0]) * (c[None, :, 1] - a[:, None, 1]) - (
-            b[:, None, 1] - a[:, None, 1]
-        ) * (c[None, :, 0] - a[:, None, 0])
-        return np.where(np.abs(v) <= eps, 0, np.sign(v))
+    def cross(c: np.ndarray) -> np.ndarray:
+        # (q_i - p_i) x (c_j - p_i): rows = reference segment i, columns = point c_j.
+        return e[:, None, 0] * (c[None, :, 1] - p[:, None, 1]) - e[:, None, 1] * (
+            c[None, :, 0] - p[:, None, 0]
+        )
 
-    # o1[i, j]: side of p_j relative to segment i; o2[i, j]: side of q_j relative to segment i.
-    o1 = orient(p, q, p)
-    o2 = orient(p, q, q)
+    def dot(c: np.ndarray) -> np.ndarray:
+        # (q_i - p_i) . (c_j - c_i): how far point c_j is ahead of c_i along segment i.
+        return e[:, None, 0] * (c[None, :, 0] - c[:, None, 0]) + e[:, None, 1] * (
+            c[None, :, 1] - c[:, None, 1]
+        )
+
+    # c1[i, j], c2[i, j]: side of p_j and of q_j relative to segment i (0 = on its line).
+    c1, c2 = cross(p), cross(q)
+    o1 = np.where(np.abs(c1) <= eps, 0, np.sign(c1))
+    o2 = np.where(np.abs(c2) <= eps, 0, np.sign(c2))
     straddle = o1 * o2 < 0  # segment j's ends on strictly opposite sides of segment i's line
     proper = straddle & straddle.T
-    return int(np.triu(proper, k=1).sum())
+    # Collinear pairs: both ends of segment j on the line of segment i (judged from the longer of
+    # the two). The robots pass each other iff their order along the line differs at start and
+    # goal; a pair driving the same way one behind the other keeps its order.
+    on_line = (o1 == 0) & (o2 == 0) & (length[:, None] > tol)
+    ahead_start, ahead_goal = dot(p), dot(q)
+    lim = tol * length[:, None]
+    swap = on_line & (
+        ((ahead_start > lim) & (ahead_goal < -lim)) | ((ahead_start < -lim) & (ahead_goal > lim))
+    )
+    passing = np.where(length[:, None] >= length[None, :], swap, swap.T)
+    return int(np.triu(proper | passing, k=1).sum())

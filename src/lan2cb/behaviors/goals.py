@@ -11,6 +11,7 @@ import math
 from collections.abc import Sequence
 
 import numpy as np
+import shapely
 from shapely.geometry import LineString
 
 from ..errors import Lan2cbError
@@ -250,7 +251,7 @@ def surround_region(region: Shaped, n: int, standoff: float = 0.5) -> list[Point
     geom = (
         region.geometry.buffer(float(standoff), join_style="round") if standoff else region.geometry
     )
-    ring = geom.exterior
+    ring = shapely.orient_polygons(geom).exterior  # buffer() returns clockwise rings
     step = ring.length / n
     return [(float(p.x), float(p.y)) for p in (ring.interpolate(i * step) for i in range(n))]
 

@@ -2,7 +2,8 @@
 
 Path targets advance ``motion.speed * dt`` metres of arc length per tick along ``motion.path``;
 with ``loop`` the path is closed (last point back to the first), otherwise the target ping-pongs
-between the two ends. A target starts at the point of its path nearest to its world ``position``.
+between the two ends (``at_end: reverse``) or halts for good at the last point (``at_end: stop``).
+A target starts at the point of its path nearest to its world ``position``.
 Velocity targets move with ``motion.velocity`` and reflect the velocity component normal to an
 arena wall or obstacle they hit (:meth:`Targets.bounce`).
 
@@ -71,6 +72,7 @@ class Targets:
 
     def _init_paths(self, objects: Sequence[WorldObject]) -> None:
         starts, vecs, seg_start, base, lengths, speeds, loops, arc0 = [], [], [], [], [], [], [], []
+        stops: list[bool] = []
         offset = 0.0
         self._first_seg = np.zeros(len(objects), dtype=int)
         self._last_seg = np.zeros(len(objects), dtype=int)
@@ -96,6 +98,7 @@ class Targets:
             lengths.append(total)
             speeds.append(m.speed)
             loops.append(m.loop)
+            stops.append(not m.loop and m.at_end == "stop")
             arc0.append(_nearest_arc(a, e, np.asarray(o.position)) if total > 0 else 0.0)
             offset += total + 1.0
         self._a = np.concatenate(starts) if starts else np.zeros((0, 2))
@@ -107,9 +110,11 @@ class Targets:
         self._length = np.array(lengths)
         self._speed = np.array(speeds)
         self._loop = np.array(loops, dtype=bool)
+        self._stop = np.array(stops, dtype=bool)
         self._period = np.where(self._loop, self._length, 2.0 * self._length)
         self.arc = np.array(arc0)
-        """(P,) arc parameter of each path target in metres (0..L, or 0..2L when ping-ponging)."""
+        """(P,) arc parameter of each path target in metres (0..L, or 0..2L when ping-ponging;
+        a stopping target stays at L once it gets there)."""
 
     def path_positions(self) -> np.ndarray:
         """Current positions of the path targets.
@@ -161,8 +166,11 @@ class Targets:
         """
         out = np.array(positions, dtype=np.float64)
         if len(self.path_rows):
-            self.arc = np.mod(
-                self.arc + self._speed * dt, np.where(self._period > 0, self._period, 1.0)
+            arc = self.arc + self._speed * dt
+            self.arc = np.where(
+                self._stop,
+                np.minimum(arc, self._length),
+                np.mod(arc, np.where(self._period > 0, self._period, 1.0)),
             )
             out[self.path_rows] = self.path_positions()
         if len(self.velocity_rows):

@@ -193,12 +193,19 @@ class Robot(StrictModel):
 
 
 class TargetMotion(StrictModel):
-    """How a target object moves: along ``path`` at ``speed`` (looping or ping-pong), or with a
-    constant ``velocity`` bouncing off the arena walls."""
+    """How a target object moves: along ``path`` at ``speed``, or with a constant ``velocity``
+    bouncing off the arena walls. A path loops (``loop``: last point back to the first);
+    otherwise ``at_end`` says what happens at the last point: ``reverse`` ping-pongs between the
+    ends, ``stop`` halts there for good (velocity 0)."""
 
     path: list[Point] | None = None
     speed: PositiveFloat = 0.5
     loop: bool = True
+    at_end: Literal["reverse", "stop"] = Field(
+        default="reverse",
+        description="With 'loop: false': at the last point of 'path' turn back ('reverse', "
+        "ping-pong between the ends) or halt there for good ('stop').",
+    )
     velocity: Point | None = None
 
     @model_validator(mode="after")
@@ -207,6 +214,13 @@ class TargetMotion(StrictModel):
             raise ValueError("give exactly one of 'path' or 'velocity'")
         if self.path is not None and len(self.path) < 2:
             raise ValueError("a path needs at least 2 points")
+        if self.at_end == "stop":
+            if self.path is None:
+                raise ValueError("'at_end: stop' needs a 'path'; a 'velocity' target never ends")
+            if self.loop:
+                raise ValueError(
+                    "'at_end: stop' needs 'loop: false': a looping path has no end to stop at"
+                )
         return self
 
 
