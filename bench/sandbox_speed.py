@@ -6,6 +6,10 @@ Cases:
   Target: < 200 microseconds.
 - ``tick_batch_10_units_20_robots``: the same on a 20-robot state (execute units drive more robots).
 - ``tick_batch_10_conditions``: 10 trivial condition units (pure sandbox overhead).
+- ``tick_follow_path_500_points``: one execute unit that rebuilds the same 500-point
+  ``lib.commands.follow_path`` for one robot every tick (the usual way generated code keeps a
+  path), through the real Sandbox, plus handing the command to the controller
+  (``Controller.set_command``). Target: under 1 ms.
 - ``executive_<plan>``: wall time of a whole run of each example plan in ``examples/plans`` (no
   GIF), microseconds.
 - ``executive_60s_6_robots``: wall time of a 60 s simulated, 6-robot mission at dt 0.05 (the
@@ -26,6 +30,7 @@ import time
 from pathlib import Path
 from typing import Any
 
+from lan2cb.behaviors.controller import Controller
 from lan2cb.mission import load_mission
 from lan2cb.runtime.plan import Unit, load_plan
 from lan2cb.runtime.runfolder import execute, run_plan_folder
@@ -124,6 +129,41 @@ def time_ticks(
         return min(samples) * 1e6, sb.hardening
 
 
+FOLLOW_PATH = """
+def execute(state, lib, memory):
+    c = (10.0, 10.0)
+    points = [(c[0] + 4.0 * math.cos(i * 0.0125), c[1] + 4.0 * math.sin(i * 0.0125))
+              for i in range(500)]
+    return {0: lib.commands.follow_path(points, speed=0.4)}
+"""
+
+
+def time_follow_path(repeats: int = 800) -> float:
+    """Best mean time of one tick of a unit returning an unchanged 500-point path, microseconds
+    (the sandbox round trip, the host's checks and ``Controller.set_command``)."""
+    world = make_world(6)
+    ctrl = Controller(world)
+    with Sandbox(world) as sb:
+        sb.load("path.execute", "execute", FOLLOW_PATH, robot_ids=[0])
+        state = dynamic(world, 1.0)
+        for _ in range(50):
+            result = sb.tick(state, ["path.execute"])["path.execute"]
+            assert result.ok, result.describe()
+            ctrl.set_command(0, result.value[0])
+        assert len(ctrl.command(0).waypoints) == 500  # type: ignore[union-attr]
+        samples = []
+        for _ in range(8):
+            start = time.perf_counter()
+            for i in range(repeats // 8):
+                state["time"] = 1.0 + i * 0.05
+                result = sb.tick(state, ["path.execute"])["path.execute"]
+                assert result.ok, result.describe()
+                for rid, cmd in result.value.items():
+                    ctrl.set_command(rid, cmd)
+            samples.append((time.perf_counter() - start) / (repeats // 8))
+        return min(samples) * 1e6
+
+
 def in_process(n_robots: int, repeats: int = 2000) -> float:
     world = make_world(n_robots)
     scene = Scene(world)
@@ -182,6 +222,7 @@ def main() -> None:
     print(f"case=tick_batch_10_units_20_robots microseconds={us20:.1f}")
     usc, _ = time_ticks(6, conditions_only=True)
     print(f"case=tick_batch_10_conditions microseconds={usc:.1f}")
+    print(f"case=tick_follow_path_500_points microseconds={time_follow_path():.1f}")
     print(f"case=in_process_baseline microseconds={in_process(6):.1f}")
     for name, us in executive_runs():
         print(f"case={name} microseconds={us:.0f}")

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import math
+from collections.abc import Callable
 
 import numpy as np
 import pydantic
@@ -117,3 +118,67 @@ def test_commands_round_trip_json_and_reject_garbage() -> None:
     ):
         with pytest.raises(pydantic.ValidationError):
             COMMAND_ADAPTER.validate_python(bad)
+
+
+def _circle(n: int = 500, moved: int | None = None) -> list[tuple[float, float]]:
+    points = [(5 + 2 * math.cos(i * 0.0125), 4 + 2 * math.sin(i * 0.0125)) for i in range(n)]
+    if moved is not None:
+        points[moved] = (points[moved][0] + 0.01, points[moved][1])
+    return points
+
+
+def _walk(world: World, ctrl: Controller, pos: np.ndarray, steps: int, again: object) -> np.ndarray:
+    """Move robot 0 for ``steps`` ticks, giving it ``again`` (a command) before each one."""
+    for _ in range(steps):
+        ctrl.set_command(0, again)  # type: ignore[arg-type]
+        pos = pos + ctrl.velocities(pos) * world.dt
+    return pos
+
+
+def test_the_same_command_object_keeps_progress_without_comparing(
+    world: World, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    ctrl = Controller(world)
+    path = follow_path(_circle(), speed=0.4)
+    pos = np.array([r.position for r in world.robots], dtype=float)
+    pos[0] = (7.0, 4.0)  # on the first waypoint
+
+    def no_deep_comparison(self: object, other: object) -> bool:
+        raise AssertionError("the same object must not be compared field by field")
+
+    ctrl.set_command(0, path)
+    monkeypatch.setattr(FollowPath, "__eq__", no_deep_comparison)
+    pos = _walk(world, ctrl, pos, 60, path)
+    monkeypatch.undo()
+    assert ctrl.command(0) is path
+    assert math.dist(pos[0], (7.0, 4.0)) > 0.8  # progress along the circle was kept
+    # an equal command built again (another object) keeps progress too
+    before = ctrl.velocities(pos)[0]
+    ctrl.set_command(0, follow_path(_circle(), speed=0.4))
+    assert ctrl.command(0) is path
+    assert ctrl.velocities(pos)[0] == pytest.approx(before)
+
+
+@pytest.mark.parametrize(
+    "changed",
+    [
+        lambda: follow_path(_circle(moved=250), speed=0.4),  # one point moved
+        lambda: follow_path(_circle(), speed=0.5),  # another speed
+    ],
+    ids=["point_moved", "speed_changed"],
+)
+def test_a_changed_long_command_restarts_from_the_first_waypoint(
+    world: World, changed: Callable[[], FollowPath]
+) -> None:
+    ctrl = Controller(world)
+    path = follow_path(_circle(), speed=0.4)
+    pos = np.array([r.position for r in world.robots], dtype=float)
+    pos[0] = (7.0, 4.0)
+    ctrl.set_command(0, path)
+    pos = _walk(world, ctrl, pos, 60, path)
+    new = changed()
+    ctrl.set_command(0, new)
+    assert ctrl.command(0) is new
+    v = ctrl.velocities(pos)[0]
+    back = np.array((7.0, 4.0)) - pos[0]
+    assert float(np.dot(v, back)) > 0.9 * np.hypot(*v) * np.hypot(*back)  # heads to waypoint 0

@@ -46,8 +46,9 @@ def test_mission_succeeds_offline(mission: str, flags: list[str], tmp_path: Path
     record = result_of(tmp_path)
     assert record["success"] is True, record.get("verdict")
     llm = record["llm"]
-    # at least: dependencies, tree, mission code, one batch of code (+ standardise with the template)
-    assert llm["calls"] >= 4 + ("--no-template" not in flags)
+    # at least: dependencies, tree, one batch of code with the mission unit (+ standardise with the
+    # template)
+    assert llm["calls"] >= 3 + ("--no-template" not in flags)
     assert llm["input_tokens"] > 1000 and llm["output_tokens"] > 100
     assert llm["cost_usd"] > 0 and "reference" in llm["cost_basis"]
     assert record["template"] is ("--no-template" not in flags)

@@ -119,6 +119,10 @@ def test_report_shows_mission_metrics_tree_and_units(run_dir: Path, report: str)
         assert norm(first_line) in text
     assert text.count("scripted/reference") >= 8  # every LLM exchange is listed
     assert "trigger fired" in text and "replan after node 1" in text
+    # the standardised mission's assumptions are listed, as the CLI prints them
+    assert record["assumptions"]
+    for item in record["assumptions"]:
+        assert norm(item) in text
     for fill, stroke in (STATUS_COLORS["Running"], STATUS_COLORS["Success"]):
         assert fill in report and stroke in report
 

@@ -2,18 +2,25 @@
 
 from __future__ import annotations
 
+import math
 import os
 import sys
 from collections.abc import Iterator
 from pathlib import Path
 from typing import Any
 
+import numpy as np
 import pytest
 from tests.conftest import BASE_WORLD
 from tests.test_gate import ALL_IN_PEN, NEAR_LAKE, SPIRAL, VISIT_REGIONS
 
-from lan2cb.behaviors.commands import FollowPath, GoTo, Hold
+from lan2cb.behaviors.commands import FollowPath, GoTo, Hold, follow_path
+from lan2cb.behaviors.controller import Controller
 from lan2cb.sandbox import GateError, Sandbox, SandboxError
+from lan2cb.sandbox.library import COMMAND_CACHE_POINTS, COMMAND_CACHE_SIZE, build_lib
+from lan2cb.sandbox.protocol import decode
+from lan2cb.sandbox.results import ResultError, check_commands
+from lan2cb.sandbox.units import _command_json
 from lan2cb.world import World, world_from_data
 
 
@@ -98,6 +105,169 @@ def test_execute_results_are_validated(sb: Sandbox) -> None:
     plain = "def execute(state, lib, memory):\n    return {0: {'type': 'velocity', 'vx': 0.1, 'vy': 0}}\n"
     sb.load("ok.dict", "execute", plain, [0])
     assert sb.tick(dynamic(), ["ok.dict"])["ok.dict"].ok
+
+
+LONG_PATH = """
+def execute(state, lib, memory):
+    points = [(5.0 + 2.0 * math.cos(i * 0.0125), 4.0 + 2.0 * math.sin(i * 0.0125))
+              for i in range(500)]
+    speed = 0.4
+    if 10 <= state.time < 20:
+        points[250] = (points[250][0] + 0.01, points[250][1])
+    if 20 <= state.time < 30:
+        speed = 0.5
+    if 30 <= state.time < 40:
+        points[499] = (float("nan"), 0.0)
+    if 40 <= state.time < 50:
+        return {2: lib.commands.follow_path(points, speed=speed)}
+    if state.time >= 50:
+        return {0: {"type": "follow_path", "waypoints": [{"x": p[0], "y": p[1]} for p in points],
+                    "speed": float("inf") if state.time >= 60 else 0.4}}
+    return {0: lib.commands.follow_path(points, speed=speed)}
+"""
+
+
+def _circle(moved: int | None = None) -> list[tuple[float, float]]:
+    points = [(5.0 + 2.0 * math.cos(i * 0.0125), 4.0 + 2.0 * math.sin(i * 0.0125))
+              for i in range(500)]  # fmt: skip
+    if moved is not None:
+        points[moved] = (points[moved][0] + 0.01, points[moved][1])
+    return points
+
+
+def test_an_unchanged_long_path_is_the_same_command_and_keeps_progress(
+    sb: Sandbox, world: World
+) -> None:
+    sb.load("long.same", "execute", LONG_PATH, [0])
+    ctrl = Controller(world)
+    first = sb.tick(dynamic(1.0), ["long.same"])["long.same"].value[0]
+    assert first == follow_path(_circle(), speed=0.4)
+    pos = np.array([r.position for r in world.robots], dtype=float)
+    pos[0] = (7.0, 4.0)  # on the first waypoint
+    for step in range(60):
+        value = sb.tick(dynamic(1.0 + step * 0.05), ["long.same"])["long.same"].value
+        assert value[0] is first  # recognised by its text, not parsed or validated again
+        ctrl.set_command(0, value[0])
+        pos = pos + ctrl.velocities(pos) * world.dt
+    assert ctrl.command(0) is first
+    assert math.dist(pos[0], (7.0, 4.0)) > 0.8  # progress along the path was kept
+    assert sb.dry_run("long.same", dynamic(2.0)).value[0] == first  # dry runs validate in full
+
+
+def test_a_changed_long_path_is_validated_and_restarts(sb: Sandbox, world: World) -> None:
+    sb.load("long.changed", "execute", LONG_PATH, [0])
+    ctrl = Controller(world)
+    first = sb.tick(dynamic(1.0), ["long.changed"])["long.changed"].value[0]
+    pos = np.array([r.position for r in world.robots], dtype=float)
+    pos[0] = (7.0, 4.0)
+    for _ in range(60):
+        ctrl.set_command(0, sb.tick(dynamic(1.0), ["long.changed"])["long.changed"].value[0])
+        pos = pos + ctrl.velocities(pos) * world.dt
+    expected = {10.0: follow_path(_circle(moved=250), speed=0.4),
+                20.0: follow_path(_circle(), speed=0.5)}  # fmt: skip
+    for t, command in expected.items():
+        value = sb.tick(dynamic(t), ["long.changed"])["long.changed"].value[0]
+        assert value == command and value is not first and value != first
+        ctrl.set_command(0, value)
+        assert ctrl.command(0) is value
+        v = ctrl.velocities(pos)[0]
+        back = np.array((7.0, 4.0)) - pos[0]
+        assert float(np.dot(v, back)) > 0.9 * np.hypot(*v) * np.hypot(*back)  # to waypoint 0
+        assert sb.tick(dynamic(t + 1), ["long.changed"])["long.changed"].value[0] is value
+    again = sb.tick(dynamic(1.0), ["long.changed"])["long.changed"].value[0]
+    assert again == first  # back to the first path: validated again
+
+
+@pytest.mark.parametrize(
+    ("t", "message"),
+    [
+        (30.0, "finite"),  # NaN in a waypoint: refused in the worker
+        (40.0, "robot 2 is not one of this action's robots"),
+        (60.0, "NaN or infinity"),  # a plain dict with an infinite speed
+    ],
+    ids=["nan_point", "foreign_robot", "infinite_speed_dict"],
+)
+def test_a_command_that_turns_invalid_after_a_cached_one_is_rejected(
+    sb: Sandbox, t: float, message: str
+) -> None:
+    uid = f"long.invalid.{int(t)}"
+    sb.load(uid, "execute", LONG_PATH, [0])
+    for start in (1.0, 50.0):  # the cached path as a command object, then as a plain dict
+        for _ in range(3):
+            assert sb.tick(dynamic(start), [uid])[uid].ok
+    result = sb.tick(dynamic(t), [uid])[uid]
+    assert result.status == "error" and message in result.message, result.message
+    assert sb.is_disabled(uid) and sb.faults[-1].unit_id == uid
+
+
+def test_host_recognises_only_the_exact_text_it_validated() -> None:
+    cache: dict[int, tuple[Any, Any]] = {}
+    text = '{"type":"go_to","x":1.0,"y":2.0,"speed":0.5,"tolerance":0.05}'
+    first = check_commands([[0, text]], frozenset({0, 1}), cache)[0]
+    assert first == GoTo(x=1, y=2, speed=0.5)
+    assert check_commands([[0, text]], frozenset({0, 1}), cache)[0] is first
+    assert check_commands([["0", text]], frozenset({0, 1}), cache)[0] is first
+    other = check_commands([[1, text]], frozenset({0, 1}), cache)[1]  # per robot
+    assert other == first and other is not first
+    moved = check_commands([[0, text.replace("2.0", "2.5")]], frozenset({0, 1}), cache)[0]
+    assert moved == GoTo(x=1, y=2.5, speed=0.5)
+    for bad, message in [
+        (text.replace("2.0", "NaN"), "NaN or infinity"),
+        (text.replace("2.0", "1e999"), "NaN or infinity"),
+        (text.replace("0.5", "-0.5"), "is not valid"),
+        (text[:-1], "not valid JSON"),
+        ("[" * 100_000, "not valid JSON"),
+        ('"go_to"', "must be a lib.commands command"),
+    ]:
+        cache_before = dict(cache)
+        with pytest.raises(ResultError, match=message):
+            check_commands([[0, bad]], frozenset({0, 1}), cache)
+        assert cache == cache_before  # nothing invalid is ever kept
+    with pytest.raises(ResultError, match="robot 2 is not one"):
+        check_commands([[2, text]], frozenset({0, 1}), cache)
+    as_dict = check_commands([[0, decode(text)]], frozenset({0, 1}), cache)[0]
+    assert as_dict == first  # a decoded dict is validated too (and kept by equality)
+    assert check_commands([[0, decode(text)]], frozenset({0, 1}), cache)[0] is as_dict
+
+
+def test_follow_path_is_reused_only_for_exactly_equal_plain_arguments() -> None:
+    lib, _errors = build_lib()
+    path = lib.commands.follow_path
+    points = _circle()
+    assert path(points, speed=0.4) is not path(points, speed=0.4)  # kept once seen again
+    first = path(points, speed=0.4)
+    assert path(list(points), speed=0.4) is first
+    assert path([list(p) for p in points], speed=0.4) is first  # lists of lists alike
+    assert path(_circle(moved=250), speed=0.4) is not first
+    assert path(points, speed=0.5) is not first and path(points) is not first
+    assert path(points, 0.4) == first  # given by position: another key, an equal command
+    # ints and floats give the same command; equal values of other types are not mixed up
+    ints = path([(1, 2)], speed=1)
+    assert path([(1.0, 2.0)], speed=1) == ints  # the same key: kept from now on
+    assert path([(1, 2)], speed=1) is path([(1.0, 2.0)], speed=1)
+    assert path([(1, 2)], speed=True) is not path([(1, 2)], speed=1)
+    with pytest.raises(ValueError, match="float"):  # 1 + 0j == 1, and is still refused
+        path([(1 + 0j, 2)], speed=1)
+    with pytest.raises(ValueError, match="finite"):
+        path([(float("nan"), 2.0)])
+    dicts = [{"x": 1.0, "y": 2.0}]
+    assert path(dicts) is not path(dicts) and path(dicts) is not path(dicts)  # built each time
+    kept = len(path._cache.results)
+    for i in range(5):  # a path that changes every call is never kept
+        path([(i + 0.5, 1.0)] * 100)
+    assert len(path._cache.results) == kept
+    # the wire text of a long command is made once per command object
+    wire = _command_json(0, first)
+    assert _command_json(0, first) is wire and len(decode(wire)) > 10_000
+    assert decode(decode(wire)) == decode(first._obj.model_dump_json())
+    # bounded in number and in waypoints
+    for i in range(COMMAND_CACHE_SIZE + 10):
+        path([(float(i), 0.0)] * 500)
+        path([(float(i), 0.0)] * 500)
+    cache = path._cache
+    assert len(cache.results) <= COMMAND_CACHE_SIZE
+    assert cache.points == sum(size for _r, size in cache.results.values())
+    assert cache.points <= COMMAND_CACHE_POINTS
 
 
 def test_conditions_must_be_exactly_bool(sb: Sandbox) -> None:

@@ -26,7 +26,7 @@ app = typer.Typer(
     pretty_exceptions_enable=False,
 )
 
-EXIT_OK, EXIT_FAILED, EXIT_BAD_INPUT = 0, 1, 2
+EXIT_OK, EXIT_FAILED, EXIT_BAD_INPUT, EXIT_INTERRUPTED = 0, 1, 2, 130
 
 
 def _err() -> Console:
@@ -184,7 +184,10 @@ def run(
     ],
     model: Annotated[
         str | None,
-        typer.Option(help="LLM, e.g. openai/gpt-4.1, ollama/llama3.1 (default: LAN2CB_MODEL)."),
+        typer.Option(
+            help="LLM, e.g. openai/gpt-4.1, ollama/llama3.1, or manual to answer by hand "
+            "(default: LAN2CB_MODEL)."
+        ),
     ] = None,
     base_url: Annotated[
         str | None, typer.Option(help="OpenAI-compatible server URL (default: the preset's).")
@@ -256,8 +259,17 @@ def run(
                     markup=False,
                 )
             else:
-                provider = make_provider(chosen, base_url=base_url)
+                provider = make_provider(
+                    chosen, base_url=base_url, manual_dir=target / "manual",
+                    notify=lambda line: console.print(line, markup=False),
+                )  # fmt: skip
                 console.print(f"planning {meta.id!r} with {provider.model}", markup=False)
+                if provider.model == "manual":
+                    console.print(
+                        f"answer each request in {target / 'manual'}: read NNN.request.md, "
+                        "write the reply to NNN.reply.txt (Ctrl-C ends the run)",
+                        markup=False,
+                    )
             options = PipelineOptions(template=template, faithful=faithful, max_repairs=max_repairs,
                                       max_calls=max_calls, max_cost=max_cost)  # fmt: skip
             runner = lambda tick: run_mission(  # noqa: E731
@@ -270,6 +282,8 @@ def run(
     except Lan2cbError as exc:
         raise fail_bad_input(exc) from None
     _report(console, record, target)
+    if record.get("stop_reason") == "interrupted":
+        raise typer.Exit(EXIT_INTERRUPTED)
     ok = record["success"] if record.get("success") is not None else record["mission_finished"]
     raise typer.Exit(EXIT_OK if ok else EXIT_FAILED)
 
@@ -323,6 +337,12 @@ def bench(
     choices = {"both": (True, False), "on": (True,), "off": (False,)}
     if template not in choices or faithful not in choices:
         raise fail_bad_input(Lan2cbError("--template and --faithful take both, on or off"))
+    if model is not None and model.strip().lower() == "manual":
+        raise fail_bad_input(
+            Lan2cbError(
+                "bench does not take --model manual; answer by hand with 'lan2cb run MISSION --model manual'"
+            )
+        )
     console = _out()
     try:
         missions = [m for m in discover(dataset) if only is None or only in m.name]
@@ -404,8 +424,16 @@ def _llm_replayer(run_dir: Path, out: Path, gif: bool) -> tuple:
 
 
 def _report(console: Console, record: dict, target: Path) -> None:
+    if record.get("assumptions"):
+        console.print("assumptions (values the mission text left open):", markup=False)
+        for item in record["assumptions"]:
+            console.print(f"  - {item}", markup=False)
+    reason = record.get("stop_message") or record.get("message")
+    why = f" ({reason})" if reason else ""
     verdict = (
-        "mission finished" if record["mission_finished"] else f"stopped: {record['stop_reason']}"
+        "mission finished"
+        if record["mission_finished"]
+        else f"stopped: {record['stop_reason']}{why}"
     )
     console.print(
         f"{verdict} after {record['sim_time_s']:.1f} s simulated ({record['ticks']} ticks, "

@@ -66,6 +66,11 @@ class SimulatorSetupError(Lan2cbError, ValueError):
     """The simulator was built with an invalid option (e.g. ``record_every < 1``)."""
 
 
+class Interrupted(Lan2cbError):
+    """The person running lan2cb interrupted the run (Ctrl-C); the run ends cleanly with the stop
+    reason ``interrupted``."""
+
+
 class LLMError(Lan2cbError):
     """An LLM call failed for good (after retries), or a provider was misused.
 

@@ -23,6 +23,15 @@ responses:
 
     Mission finish condition:
     - [3] is finished: six robots evenly around region 3, 1.5 m from its centre (+-0.1 m), stopped.
+
+    Assumptions:
+    - visits: crossing-free (min_conflict) (text: one region each)
+    - visit tolerance: 0.15 m of each centre (choice; reach: 0.05 m)
+    - gather: 0.6 m apart, inside region 3, stopped < 0.05 m/s (choice; gather 0.5 m)
+    - enclosure: 6 points 0.5 m outside region 3, r 1.5 m, first due east (surround)
+    - enclosed: within 0.1 m of r 1.5 m, gaps < 75 deg, stopped (choice)
+    - speeds: 1 m/s (max) visit, 0.8 m/s gather, 0.6 m/s enclose (choice)
+    - clearance round obstacle 0: 0.3 m (choice)
 - stage: dependencies
   text: |
     {"tasks": [{"id": 1, "robots": [0, 1, 2], "description": "visit regions 0, 1, 2, one each"}, {"id": 2, "robots": [3, 4, 5], "description": "gather around region 3"}, {"id": 3, "robots": [0, 1, 2, 3, 4, 5], "description": "enclose region 3"}], "dependencies": [{"task": 3, "after": [1, 2]}]}
@@ -95,22 +104,6 @@ responses:
       }
      ]
     }
-- stage: mission_code
-  text: |
-    ```python
-    def mission_finished(state, memory):
-        """The enclosure of region 3 is complete: six robots evenly around it and stopped."""
-        cx, cy = state.region(3).centroid
-        angles = []
-        for robot in state.robots:
-            x, y = robot.position
-            if abs(math.hypot(x - cx, y - cy) - 1.5) > 0.1 or math.hypot(*robot.velocity) > 0.05:
-                return False
-            angles.append(math.atan2(y - cy, x - cx))
-        angles = sorted(angles)
-        gaps = [b - a for a, b in zip(angles, angles[1:])] + [angles[0] + 2 * math.pi - angles[-1]]
-        return max(gaps) < math.radians(75)
-    ```
 - stage: code
   text: |
     ```python
@@ -164,6 +157,22 @@ responses:
             if not yard.contains(robot.position) or math.hypot(*robot.velocity) > 0.05:
                 return False
         return True
+    ```
+
+    ```python
+    # mission_finished
+    def mission_finished(state, memory):
+        """The enclosure of region 3 is complete: six robots evenly around it and stopped."""
+        cx, cy = state.region(3).centroid
+        angles = []
+        for robot in state.robots:
+            x, y = robot.position
+            if abs(math.hypot(x - cx, y - cy) - 1.5) > 0.1 or math.hypot(*robot.velocity) > 0.05:
+                return False
+            angles.append(math.atan2(y - cy, x - cx))
+        angles = sorted(angles)
+        gaps = [b - a for a, b in zip(angles, angles[1:])] + [angles[0] + 2 * math.pi - angles[-1]]
+        return max(gaps) < math.radians(75)
     ```
 - stage: code
   text: |

@@ -21,6 +21,12 @@ responses:
 
     Mission finish condition:
     - [1] has finished and then [2] is finished: robot 0 within 0.05 m of (1, 2), robot 1 within 0.05 m of (1, 4), both stopped.
+
+    Assumptions:
+    - pads: robot 0 -> B (region 1), robot 1 -> A (region 0) (text: shorter)
+    - pad tolerance: 0.1 m of each centre (choice; reach: 0.05 m)
+    - home: within 0.05 m of start, stopped < 0.05 m/s (return)
+    - speed 0.8 m/s; clearance round obstacles 0, 1: 0.25 m (choice)
 - stage: dependencies
   text: |
     {"tasks": [{"id": 1, "robots": [0, 1], "description": "visit charging pads 0 and 1, one each"}, {"id": 2, "robots": [0, 1], "description": "return to the start positions"}], "dependencies": [{"task": 2, "after": [1]}]}
@@ -71,28 +77,6 @@ responses:
       }
      ]
     }
-- stage: mission_code
-  text: |
-    ```python
-    def mission_finished(state, memory):
-        """Both pads have been reached (remembered in memory), and after that both robots are back on
-        their start positions and stopped."""
-        robots = {rid: state.robot(rid) for rid in (0, 1)}
-        if not memory.get("charged"):
-            charged = True
-            for pad in (0, 1):
-                cx, cy = state.region(pad).centroid
-                near = [math.hypot(r.position[0] - cx, r.position[1] - cy) for r in robots.values()]
-                charged = charged and min(near) <= 0.1
-            memory["charged"] = charged
-            return False
-        starts = {0: (1.0, 2.0), 1: (1.0, 4.0)}
-        for rid, (sx, sy) in starts.items():
-            x, y = robots[rid].position
-            if math.hypot(x - sx, y - sy) > 0.05 or math.hypot(*robots[rid].velocity) > 0.05:
-                return False
-        return True
-    ```
 - stage: code
   text: |
     ```python
@@ -122,6 +106,28 @@ responses:
         for pad in (0, 1):
             cx, cy = state.region(pad).centroid
             if min(math.hypot(x - cx, y - cy) for x, y in robots) > 0.1:
+                return False
+        return True
+    ```
+
+    ```python
+    # mission_finished
+    def mission_finished(state, memory):
+        """Both pads have been reached (remembered in memory), and after that both robots are back on
+        their start positions and stopped."""
+        robots = {rid: state.robot(rid) for rid in (0, 1)}
+        if not memory.get("charged"):
+            charged = True
+            for pad in (0, 1):
+                cx, cy = state.region(pad).centroid
+                near = [math.hypot(r.position[0] - cx, r.position[1] - cy) for r in robots.values()]
+                charged = charged and min(near) <= 0.1
+            memory["charged"] = charged
+            return False
+        starts = {0: (1.0, 2.0), 1: (1.0, 4.0)}
+        for rid, (sx, sy) in starts.items():
+            x, y = robots[rid].position
+            if math.hypot(x - sx, y - sy) > 0.05 or math.hypot(*robots[rid].velocity) > 0.05:
                 return False
         return True
     ```

@@ -22,6 +22,14 @@ responses:
 
     Mission finish condition:
     - [2] is finished: eight robots evenly on the 3 m circle around (7, 7) (+-0.1 m) and stopped.
+
+    Assumptions:
+    - line: y = 0.6, centred on x = 7 (wall clearance; line up)
+    - line tolerance: 0.1 m at each point (choice; line up: 0.05 m)
+    - circle: 8 points 45 deg apart about region 0 (7, 7), first due east (shape)
+    - circle done: within 0.1 m of r 3 m, gaps < 55 deg, stopped < 0.05 m/s (choice)
+    - speeds: 1 m/s (max) to the line, 0.8 m/s to the circle (choice)
+    - clearance round fountain, obstacle 1: 0.25 m to line, 0.3 m to circle (choice)
 - stage: dependencies
   text: |
     {"tasks": [{"id": 1, "robots": [0, 1, 2, 3, 4, 5, 6, 7], "description": "line up along the south wall, 1 m apart"}, {"id": 2, "robots": [0, 1, 2, 3, 4, 5, 6, 7], "description": "circle of radius 3 m around the fountain"}], "dependencies": [{"task": 2, "after": [1]}]}
@@ -107,22 +115,6 @@ responses:
       }
      ]
     }
-- stage: mission_code
-  text: |
-    ```python
-    def mission_finished(state, memory):
-        """The eight robots stand evenly on the 3 m circle around the fountain and are stopped."""
-        cx, cy = state.region(0).centroid
-        angles = []
-        for robot in state.robots:
-            x, y = robot.position
-            if abs(math.hypot(x - cx, y - cy) - 3.0) > 0.1 or math.hypot(*robot.velocity) > 0.05:
-                return False
-            angles.append(math.atan2(y - cy, x - cx))
-        angles = sorted(angles)
-        gaps = [b - a for a, b in zip(angles, angles[1:])] + [angles[0] + 2 * math.pi - angles[-1]]
-        return max(gaps) < math.radians(55)
-    ```
 - stage: code
   text: |
     ```python
@@ -154,6 +146,22 @@ responses:
             if min(math.hypot(x - px, y - py) for x, y in robots) > 0.1:
                 return False
         return True
+    ```
+
+    ```python
+    # mission_finished
+    def mission_finished(state, memory):
+        """The eight robots stand evenly on the 3 m circle around the fountain and are stopped."""
+        cx, cy = state.region(0).centroid
+        angles = []
+        for robot in state.robots:
+            x, y = robot.position
+            if abs(math.hypot(x - cx, y - cy) - 3.0) > 0.1 or math.hypot(*robot.velocity) > 0.05:
+                return False
+            angles.append(math.atan2(y - cy, x - cx))
+        angles = sorted(angles)
+        gaps = [b - a for a, b in zip(angles, angles[1:])] + [angles[0] + 2 * math.pi - angles[-1]]
+        return max(gaps) < math.radians(55)
     ```
 - stage: code
   text: |

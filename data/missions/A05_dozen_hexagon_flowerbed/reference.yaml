@@ -25,6 +25,12 @@ responses:
     Mission finish condition:
     - [2] is finished: the twelve points of the line x = 10, y = 2.7..9.3 each have a robot within 0.1 m,
       all robots stopped.
+
+    Assumptions:
+    - hexagon points: the 6 corners and the 6 edge midpoints (geometry)
+    - hexagon and line tolerance: 0.1 m each; line stopped < 0.05 m/s (choice)
+    - flower bed: 0.3 m clearance to the hexagon; straight to the line (choice)
+    - speeds: 1 m/s (max) to the hexagon, 0.7 m/s to the line (choice)
 - stage: dependencies
   text: |
     {"tasks": [{"id": 1, "robots": [0, 1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11], "description": "hexagon around region 0, corners 2.5 m, one due east"}, {"id": 2, "robots": [0, 1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11], "description": "north-south line through region 0, 0.6 m apart"}], "dependencies": [{"task": 2, "after": [1]}]}
@@ -90,18 +96,6 @@ responses:
       }
      ]
     }
-- stage: mission_code
-  text: |
-    ```python
-    def mission_finished(state, memory):
-        """The twelve robots stand on the north-south line x = 10, y = 2.7..9.3, 0.6 m apart, stopped."""
-        robots = [r.position for r in state.robots]
-        for k in range(12):
-            px, py = 10.0, 2.7 + 0.6 * k
-            if min(math.hypot(x - px, y - py) for x, y in robots) > 0.1:
-                return False
-        return all(math.hypot(*r.velocity) < 0.05 for r in state.robots)
-    ```
 - stage: code
   text: |
     ```python
@@ -140,6 +134,18 @@ responses:
             spots.append(((ax + bx) / 2, (ay + by) / 2))
         robots = [r.position for r in state.robots]
         return all(min(math.hypot(x - sx, y - sy) for x, y in robots) <= 0.1 for sx, sy in spots)
+    ```
+
+    ```python
+    # mission_finished
+    def mission_finished(state, memory):
+        """The twelve robots stand on the north-south line x = 10, y = 2.7..9.3, 0.6 m apart, stopped."""
+        robots = [r.position for r in state.robots]
+        for k in range(12):
+            px, py = 10.0, 2.7 + 0.6 * k
+            if min(math.hypot(x - px, y - py) for x, y in robots) > 0.1:
+                return False
+        return all(math.hypot(*r.velocity) < 0.05 for r in state.robots)
     ```
 - stage: code
   text: |

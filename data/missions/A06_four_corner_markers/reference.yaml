@@ -23,6 +23,11 @@ responses:
     Mission finish condition:
     - [2] is finished: the four corners of the square around (5, 5) each have a robot within 0.1 m, all
       robots stopped.
+
+    Assumptions:
+    - markers: crossing-free (min_conflict), within 0.15 m of centres (choice)
+    - square tolerance: 0.1 m, stopped < 0.05 m/s (choice; shape: 0.05 m)
+    - speed 1 m/s (max); clearance round obstacles 0-2: 0.3 m (choice)
 - stage: dependencies
   text: |
     {"tasks": [{"id": 1, "robots": [0, 1, 2, 3], "description": "visit the four corner markers, one each"}, {"id": 2, "robots": [0, 1, 2, 3], "description": "square with 1.2 m sides centred on region 4"}], "dependencies": [{"task": 2, "after": [1]}]}
@@ -90,18 +95,6 @@ responses:
       }
      ]
     }
-- stage: mission_code
-  text: |
-    ```python
-    def mission_finished(state, memory):
-        """The four robots stand on the corners of the 1.2 m square around region 4, stopped."""
-        cx, cy = state.region(4).centroid
-        robots = [r.position for r in state.robots]
-        for dx, dy in ((0.6, 0.6), (-0.6, 0.6), (-0.6, -0.6), (0.6, -0.6)):
-            if min(math.hypot(x - cx - dx, y - cy - dy) for x, y in robots) > 0.1:
-                return False
-        return all(math.hypot(*r.velocity) < 0.05 for r in state.robots)
-    ```
 - stage: code
   text: |
     ```python
@@ -133,6 +126,18 @@ responses:
             if min(math.hypot(x - cx, y - cy) for x, y in robots) > 0.15:
                 return False
         return True
+    ```
+
+    ```python
+    # mission_finished
+    def mission_finished(state, memory):
+        """The four robots stand on the corners of the 1.2 m square around region 4, stopped."""
+        cx, cy = state.region(4).centroid
+        robots = [r.position for r in state.robots]
+        for dx, dy in ((0.6, 0.6), (-0.6, 0.6), (-0.6, -0.6), (0.6, -0.6)):
+            if min(math.hypot(x - cx - dx, y - cy - dy) for x, y in robots) > 0.1:
+                return False
+        return all(math.hypot(*r.velocity) < 0.05 for r in state.robots)
     ```
 - stage: code
   text: |

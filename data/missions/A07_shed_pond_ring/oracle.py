@@ -1,6 +1,8 @@
 """Oracle of A07: no robot ever entered the pond (region 1, forbidden); at some moment all five
-robots were inside the shed (region 0); at the end each robot stands about 0.4 m outside the pond's
-shore and the five are evenly spread along that line. Reads only the recorded trajectory."""
+robots were together at the shed (region 0): all inside it, or all within 1 m of its centre as the
+expert template's gather convention allows (the shed's radius is only 0.9 m); at the end each robot
+stands about 0.4 m outside the pond's shore and the five are evenly spread along that line. Reads
+only the recorded trajectory."""
 
 import numpy as np
 
@@ -10,6 +12,9 @@ STANDOFF = 0.4
 """Distance from the shore asked by the mission (metres)."""
 STANDOFF_TOL = 0.15
 """Allowed error on that distance (metres)."""
+GATHER_REACH = 1.0
+"""'Together at the shed' also counts with every robot within this distance of the shed's centre
+(metres): the gather convention's "all inside it or within 1 m of its centroid"."""
 
 
 def _arc_positions(ring: np.ndarray, points: np.ndarray) -> tuple[np.ndarray, float]:
@@ -44,10 +49,12 @@ def judge(run: Run) -> Verdict:
                     False, f"robot {traj.robot_ids[i]} entered the pond at t={traj.times[k]:.1f} s"
                 )
     shed = world.region(0)
+    centre = np.array(shed.centroid)
     together = [
         k
         for k, frame in enumerate(traj.robots)
         if all(shed.contains((float(x), float(y))) for x, y in frame)
+        or float(np.linalg.norm(frame - centre, axis=1).max()) <= GATHER_REACH
     ]
     if not together:
         return Verdict(False, "the five robots were never all at the shed together")

@@ -23,6 +23,14 @@ responses:
     Mission finish condition:
     - [2] is finished: every robot 0.4 m (+-0.1 m) outside the pond, the five evenly spread around it,
       all stopped. No robot enters region 1 at any time.
+
+    Assumptions:
+    - shed: 5 points 0.5 m apart about (2, 6.3); inside, stopped < 0.05 m/s (gather)
+    - ring points: 5, evenly 0.4 m outside the shore (text; surround)
+    - ring done: 0.4 +-0.08 m off shore (finish +-0.1), 1.5 m+ apart, stopped (choice)
+    - hold: ring kept until the mission ends (no time given)
+    - clearance from region 1, obstacle 0: 0.3 m to shed, 0.25 m to ring (choice)
+    - speeds: 0.9 m/s to the shed, 0.8 m/s to the ring (choice)
 - stage: dependencies
   text: |
     {"tasks": [{"id": 1, "robots": [0, 1, 2, 3, 4], "description": "gather at the shed (region 0)"}, {"id": 2, "robots": [0, 1, 2, 3, 4], "description": "spread evenly around the pond (region 1), 0.4 m outside"}], "dependencies": [{"task": 2, "after": [1]}]}
@@ -74,23 +82,6 @@ responses:
       }
      ]
     }
-- stage: mission_code
-  text: |
-    ```python
-    def mission_finished(state, memory):
-        """Every robot is 0.3-0.5 m outside the pond, stopped, and the five are spread around it (no two
-        within 1.5 m of each other)."""
-        pond = state.region(1)
-        robots = [r.position for r in state.robots]
-        for r in state.robots:
-            if abs(pond.distance(r.position) - 0.4) > 0.1 or math.hypot(*r.velocity) > 0.05:
-                return False
-        for i in range(len(robots)):
-            for j in range(i + 1, len(robots)):
-                if math.dist(robots[i], robots[j]) < 1.5:
-                    return False
-        return True
-    ```
 - stage: code
   text: |
     ```python
@@ -118,6 +109,23 @@ responses:
         """All five robots are inside the shed (region 0) and stopped."""
         shed = state.region(0)
         return all(shed.contains(r.position) and math.hypot(*r.velocity) < 0.05 for r in state.robots)
+    ```
+
+    ```python
+    # mission_finished
+    def mission_finished(state, memory):
+        """Every robot is 0.3-0.5 m outside the pond, stopped, and the five are spread around it (no two
+        within 1.5 m of each other)."""
+        pond = state.region(1)
+        robots = [r.position for r in state.robots]
+        for r in state.robots:
+            if abs(pond.distance(r.position) - 0.4) > 0.1 or math.hypot(*r.velocity) > 0.05:
+                return False
+        for i in range(len(robots)):
+            for j in range(i + 1, len(robots)):
+                if math.dist(robots[i], robots[j]) < 1.5:
+                    return False
+        return True
     ```
 - stage: code
   text: |

@@ -26,6 +26,15 @@ responses:
     Mission finish condition:
     - [3] is finished: the three corners of the triangle around (4.5, 3) each have a robot within
       0.08 m, all robots stopped.
+
+    Assumptions:
+    - nearest the door: robots 2, 1 (1.8 m, 2.5 m; robot 0: 6.5 m) (geometry)
+    - shelves: robot 1 -> A (region 1), robot 2 -> B (region 2) (least distance)
+    - shelf and door: within 0.1 m of the centre; robot 0 then holds (choice)
+    - triangle: corners 0.577 m from the workbench, one due north (shape; choice)
+    - triangle tolerance: 0.08 m, stopped < 0.05 m/s (choice)
+    - speeds: 1 m/s (max), 0.8 m/s to the triangle (choice)
+    - clearance round obstacles 0, 1: 0.25 m (choice)
 - stage: dependencies
   text: |
     {"tasks": [{"id": 1, "robots": [1, 2], "description": "check shelves 1 and 2, one each"}, {"id": 2, "robots": [0], "description": "go to the door (region 0) and wait"}, {"id": 3, "robots": [0, 1, 2], "description": "equilateral triangle, 1 m sides, on region 3"}], "dependencies": [{"task": 3, "after": [1, 2]}]}
@@ -91,21 +100,6 @@ responses:
       }
      ]
     }
-- stage: mission_code
-  text: |
-    ```python
-    def mission_finished(state, memory):
-        """The three robots stand on the corners of the 1 m triangle centred on the workbench, stopped."""
-        cx, cy = state.region(3).centroid
-        radius = 1.0 / math.sqrt(3)
-        robots = [r.position for r in state.robots]
-        for k in range(3):
-            a = math.pi / 2 + k * 2 * math.pi / 3
-            px, py = cx + radius * math.cos(a), cy + radius * math.sin(a)
-            if min(math.hypot(x - px, y - py) for x, y in robots) > 0.08:
-                return False
-        return all(math.hypot(*r.velocity) < 0.05 for r in state.robots)
-    ```
 - stage: code
   text: |
     ```python
@@ -157,6 +151,21 @@ responses:
         x, y = state.robot(0).position
         cx, cy = state.region(0).centroid
         return math.hypot(x - cx, y - cy) <= 0.1
+    ```
+
+    ```python
+    # mission_finished
+    def mission_finished(state, memory):
+        """The three robots stand on the corners of the 1 m triangle centred on the workbench, stopped."""
+        cx, cy = state.region(3).centroid
+        radius = 1.0 / math.sqrt(3)
+        robots = [r.position for r in state.robots]
+        for k in range(3):
+            a = math.pi / 2 + k * 2 * math.pi / 3
+            px, py = cx + radius * math.cos(a), cy + radius * math.sin(a)
+            if min(math.hypot(x - px, y - py) for x, y in robots) > 0.08:
+                return False
+        return all(math.hypot(*r.velocity) < 0.05 for r in state.robots)
     ```
 - stage: code
   text: |

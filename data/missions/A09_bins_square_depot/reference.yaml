@@ -27,6 +27,16 @@ responses:
 
     Mission finish condition:
     - [3] is finished: all sixteen robots inside region 5 and stopped.
+
+    Assumptions:
+    - the four on the left: robots 0, 4, 8, 12 (start x = 2)
+    - bins: crossing-free (min_conflict), within 0.15 m of centres (choice)
+    - square: about the well (13, 7), sides along the walls (shape; choice)
+    - square points: corners and side thirds, 1.33 m apart, within 0.1 m (geometry)
+    - depot: 16 points 0.6 m apart about (10, 2) (choice; gather: 0.5 m)
+    - gathered: all inside region 5, stopped < 0.05 m/s (gather)
+    - speeds: 1 m/s; gather 1.0 - 0.2 x point radius m/s (inner first)
+    - clearance round obstacles 0, 1: 0.3 m (choice)
 - stage: dependencies
   text: |
     {"tasks": [{"id": 1, "robots": [0, 4, 8, 12], "description": "visit bins 0-3, one each"}, {"id": 2, "robots": [1, 2, 3, 5, 6, 7, 9, 10, 11, 13, 14, 15], "description": "square 4 m on a side around region 4"}, {"id": 3, "robots": [0, 1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11, 12, 13, 14, 15], "description": "gather at the depot (region 5)"}], "dependencies": [{"task": 3, "after": [1, 2]}]}
@@ -120,16 +130,6 @@ responses:
       }
      ]
     }
-- stage: mission_code
-  text: |
-    ```python
-    def mission_finished(state, memory):
-        """All sixteen robots are inside the depot (region 5) and stopped."""
-        depot = state.region(5)
-        return all(
-            depot.contains(r.position) and math.hypot(*r.velocity) < 0.05 for r in state.robots
-        )
-    ```
 - stage: code
   text: |
     ```python
@@ -200,6 +200,16 @@ responses:
                 if min(math.hypot(x - px, y - py) for x, y in robots) > 0.1:
                     return False
         return True
+    ```
+
+    ```python
+    # mission_finished
+    def mission_finished(state, memory):
+        """All sixteen robots are inside the depot (region 5) and stopped."""
+        depot = state.region(5)
+        return all(
+            depot.contains(r.position) and math.hypot(*r.velocity) < 0.05 for r in state.robots
+        )
     ```
 - stage: code
   text: |

@@ -26,6 +26,13 @@ responses:
 
     Mission finish condition:
     - [3] is finished: the six hexagon corners around (6, 3) each have a robot within 0.1 m, all stopped.
+
+    Assumptions:
+    - checkpoints: robot 0 passes A, B, C in order within 0.2 m (choice)
+    - home: within 0.1 m of (1, 6) (choice; return: 0.05 m)
+    - hexagon: corners 1.5 m from the beacon, one due north (text: same size)
+    - tolerance: 0.1 m each corner, hexagon stopped < 0.05 m/s (choice; shape: 0.05)
+    - speed 0.8 m/s (robot max); clearance round obstacles 0-2: 0.25 m (choice)
 - stage: dependencies
   text: |
     {"tasks": [{"id": 1, "robots": [0], "description": "tour checkpoints A, B, C in order, then home"}, {"id": 2, "robots": [1, 2, 3, 4, 5], "description": "pentagon around region 3, corner north"}, {"id": 3, "robots": [0, 1, 2, 3, 4, 5], "description": "hexagon around region 3, corner north"}], "dependencies": [{"task": 3, "after": [1, 2]}]}
@@ -104,20 +111,6 @@ responses:
       }
      ]
     }
-- stage: mission_code
-  text: |
-    ```python
-    def mission_finished(state, memory):
-        """The six robots stand on the corners of the 1.5 m hexagon around the beacon, stopped."""
-        cx, cy = state.region(3).centroid
-        robots = [r.position for r in state.robots]
-        for k in range(6):
-            a = math.pi / 2 + k * math.pi / 3
-            px, py = cx + 1.5 * math.cos(a), cy + 1.5 * math.sin(a)
-            if min(math.hypot(x - px, y - py) for x, y in robots) > 0.1:
-                return False
-        return all(math.hypot(*r.velocity) < 0.05 for r in state.robots)
-    ```
 - stage: code
   text: |
     ```python
@@ -175,6 +168,20 @@ responses:
             if min(math.hypot(x - px, y - py) for x, y in robots) > 0.1:
                 return False
         return True
+    ```
+
+    ```python
+    # mission_finished
+    def mission_finished(state, memory):
+        """The six robots stand on the corners of the 1.5 m hexagon around the beacon, stopped."""
+        cx, cy = state.region(3).centroid
+        robots = [r.position for r in state.robots]
+        for k in range(6):
+            a = math.pi / 2 + k * math.pi / 3
+            px, py = cx + 1.5 * math.cos(a), cy + 1.5 * math.sin(a)
+            if min(math.hypot(x - px, y - py) for x, y in robots) > 0.1:
+                return False
+        return all(math.hypot(*r.velocity) < 0.05 for r in state.robots)
     ```
 - stage: code
   text: |

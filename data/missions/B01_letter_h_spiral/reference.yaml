@@ -20,6 +20,13 @@ responses:
 
     Mission finish condition:
     - [2] is finished: robot 0 passed the spiral's checkpoints in order and reached its outer end.
+
+    Assumptions:
+    - H points: 3 x 3 grid, step 1.2 m, at (7, 5): side columns, centre (geometry)
+    - H: crossing-free (min_conflict), 0.8 m/s, each within 0.1 m (choice)
+    - spiral: Archimedean, radius 0 to 1.5 m, counter-clockwise, from east (choice)
+    - spiral done: of 90 points, every 10th in order within 0.12 m (choice)
+    - robots 1-6 stay on their H points (text)
 - stage: dependencies
   text: |
     {"tasks": [{"id": 1, "robots": [0, 1, 2, 3, 4, 5, 6], "description": "form the letter H at (7, 5)"}, {"id": 2, "robots": [0], "description": "spiral of three turns around (2.5, 5) to 1.5 m"}], "dependencies": [{"task": 2, "after": [1]}]}
@@ -97,26 +104,6 @@ responses:
       }
      ]
     }
-- stage: mission_code
-  text: |
-    ```python
-    def mission_finished(state, memory):
-        """The spiral is done: robot 0 passed its checkpoints in order and is at the outer end."""
-        cx, cy = 2.5, 5.0
-        checkpoints = []
-        for k in range(0, 91, 10):
-            a = 2 * math.pi * 3 * k / 90
-            r = 1.5 * k / 90
-            checkpoints.append((cx + r * math.cos(a), cy + r * math.sin(a)))
-        reached = memory.get("reached", 0)
-        x, y = state.robot(0).position
-        if reached < len(checkpoints):
-            px, py = checkpoints[reached]
-            if math.hypot(x - px, y - py) < 0.12:
-                reached += 1
-        memory["reached"] = reached
-        return reached == len(checkpoints)
-    ```
 - stage: code
   text: |
     ```python
@@ -141,6 +128,26 @@ responses:
             if min(math.hypot(r.position[0] - sx, r.position[1] - sy) for r in state.robots) > 0.1:
                 return False
         return True
+    ```
+
+    ```python
+    # mission_finished
+    def mission_finished(state, memory):
+        """The spiral is done: robot 0 passed its checkpoints in order and is at the outer end."""
+        cx, cy = 2.5, 5.0
+        checkpoints = []
+        for k in range(0, 91, 10):
+            a = 2 * math.pi * 3 * k / 90
+            r = 1.5 * k / 90
+            checkpoints.append((cx + r * math.cos(a), cy + r * math.sin(a)))
+        reached = memory.get("reached", 0)
+        x, y = state.robot(0).position
+        if reached < len(checkpoints):
+            px, py = checkpoints[reached]
+            if math.hypot(x - px, y - py) < 0.12:
+                reached += 1
+        memory["reached"] = reached
+        return reached == len(checkpoints)
     ```
 - stage: code
   text: |

@@ -22,6 +22,12 @@ responses:
 
     Mission finish condition:
     - [1] is finished: robots 0, 1 and 2 have each passed every lane end of their strip in order.
+
+    Assumptions:
+    - strips: y 2-4 m robot 0, 4-6 m robot 1, 6-8 m robot 2 (text)
+    - sweep end: last lanes done, not 95 % coverage (text)
+    - lane ends: in order within 0.15 m (choice)
+    - clearance round obstacles 0 (shed), 1 (tree): 0.2 m (choice)
 - stage: dependencies
   text: |
     {"tasks": [{"id": 1, "robots": [0, 1, 2], "description": "sweep the field in east-west lanes 0.5 m apart, one strip per robot"}], "dependencies": []}
@@ -51,30 +57,6 @@ responses:
       }
      ]
     }
-- stage: mission_code
-  text: |
-    ```python
-    def mission_finished(state, memory):
-        """Every robot has passed, in order, the lane ends of its strip (within 0.15 m)."""
-        xmin, ymin, xmax, ymax = state.region(0).bounds
-        strip = (ymax - ymin) / 3
-        progress = memory.get("progress", {})
-        done = True
-        for k, rid in enumerate([0, 1, 2]):
-            ends = []
-            for lane in range(4):
-                y = ymin + k * strip + 0.25 + 0.5 * lane
-                pair = [(xmin + 0.25, y), (xmax - 0.25, y)]
-                ends += pair if lane % 2 == 0 else pair[::-1]
-            i = progress.get(str(rid), 0)
-            x, y = state.robot(rid).position
-            if i < len(ends) and math.hypot(x - ends[i][0], y - ends[i][1]) < 0.15:
-                i += 1
-            progress[str(rid)] = i
-            done = done and i == len(ends)
-        memory["progress"] = progress
-        return done
-    ```
 - stage: code
   text: |
     ```python
@@ -102,6 +84,30 @@ responses:
     ```python
     # node 1 finished
     def finished(state, memory):
+        """Every robot has passed, in order, the lane ends of its strip (within 0.15 m)."""
+        xmin, ymin, xmax, ymax = state.region(0).bounds
+        strip = (ymax - ymin) / 3
+        progress = memory.get("progress", {})
+        done = True
+        for k, rid in enumerate([0, 1, 2]):
+            ends = []
+            for lane in range(4):
+                y = ymin + k * strip + 0.25 + 0.5 * lane
+                pair = [(xmin + 0.25, y), (xmax - 0.25, y)]
+                ends += pair if lane % 2 == 0 else pair[::-1]
+            i = progress.get(str(rid), 0)
+            x, y = state.robot(rid).position
+            if i < len(ends) and math.hypot(x - ends[i][0], y - ends[i][1]) < 0.15:
+                i += 1
+            progress[str(rid)] = i
+            done = done and i == len(ends)
+        memory["progress"] = progress
+        return done
+    ```
+
+    ```python
+    # mission_finished
+    def mission_finished(state, memory):
         """Every robot has passed, in order, the lane ends of its strip (within 0.15 m)."""
         xmin, ymin, xmax, ymax = state.region(0).bounds
         strip = (ymax - ymin) / 3

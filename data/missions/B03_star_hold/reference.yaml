@@ -21,6 +21,11 @@ responses:
 
     Mission finish condition:
     - the star has been complete (every corner with a robot within 0.1 m) for 5 s without a break.
+
+    Assumptions:
+    - star: corners within 0.1 m, held unbroken 5 s after [1] (choice; hold)
+    - allocation: crossing-free (min_conflict), 0.8 m/s (choice)
+    - clearance round the low wall (obstacle 0): 0.25 m (choice)
 - stage: dependencies
   text: |
     {"tasks": [{"id": 1, "robots": [0, 1, 2, 3, 4, 5, 6, 7, 8, 9], "description": "form a five-pointed star centred at (7, 7.5)"}, {"id": 2, "robots": [0, 1, 2, 3, 4, 5, 6, 7, 8, 9], "description": "hold the star still for 5 s"}], "dependencies": [{"task": 2, "after": [1]}]}
@@ -159,26 +164,6 @@ responses:
       }
      ]
     }
-- stage: mission_code
-  text: |
-    ```python
-    def mission_finished(state, memory):
-        """The star has been complete, every corner with a robot within 0.1 m, for 5 s in a row."""
-        corners = []
-        for k in range(10):
-            a = math.radians(90 + 36 * k)
-            r = 2.2 if k % 2 == 0 else 0.9
-            corners.append((7.0 + r * math.cos(a), 7.5 + r * math.sin(a)))
-        complete = all(
-            min(math.hypot(r.position[0] - x, r.position[1] - y) for r in state.robots) <= 0.1
-            for x, y in corners
-        )
-        if not complete:
-            memory.pop("since", None)
-            return False
-        since = memory.setdefault("since", state.time)
-        return state.time - since >= 5.0
-    ```
 - stage: code
   text: |
     ```python
@@ -214,6 +199,26 @@ responses:
             min(math.hypot(r.position[0] - x, r.position[1] - y) for r in state.robots) <= 0.1
             for x, y in corners
         )
+    ```
+
+    ```python
+    # mission_finished
+    def mission_finished(state, memory):
+        """The star has been complete, every corner with a robot within 0.1 m, for 5 s in a row."""
+        corners = []
+        for k in range(10):
+            a = math.radians(90 + 36 * k)
+            r = 2.2 if k % 2 == 0 else 0.9
+            corners.append((7.0 + r * math.cos(a), 7.5 + r * math.sin(a)))
+        complete = all(
+            min(math.hypot(r.position[0] - x, r.position[1] - y) for r in state.robots) <= 0.1
+            for x, y in corners
+        )
+        if not complete:
+            memory.pop("since", None)
+            return False
+        since = memory.setdefault("since", state.time)
+        return state.time - since >= 5.0
     ```
 - stage: code
   text: |

@@ -26,6 +26,11 @@ responses:
 
     Mission finish condition:
     - robots 0, 1, 2, 3 are each within 0.08 m of the centre of their pad (regions 0, 2, 1, 3) and stopped.
+
+    Assumptions:
+    - staging: 1 m out from each pad on its side (text: last metre)
+    - park: within 0.05 m, stopped < 0.05 m/s (park); finish: 0.08 m (choice)
+    - speed to staging 0.8 m/s; 0.25 m round crate, pillar (choice)
 - stage: dependencies
   text: |
     {"tasks": [{"id": 1, "robots": [0], "description": "park on pad A (region 0) from the north"}, {"id": 2, "robots": [1], "description": "park on pad C (region 2) from the south"}, {"id": 3, "robots": [2], "description": "park on pad B (region 1) from the east"}, {"id": 4, "robots": [3], "description": "park on pad D (region 3) from the west"}], "dependencies": []}
@@ -105,20 +110,6 @@ responses:
       }
      ]
     }
-- stage: mission_code
-  text: |
-    ```python
-    def mission_finished(state, memory):
-        """Every robot is parked on its own pad (within 0.08 m of the centre) and stopped."""
-        pads = {0: 0, 1: 2, 2: 1, 3: 3}  # robot id -> region id
-        for rid, reg in pads.items():
-            robot = state.robot(rid)
-            cx, cy = state.region(reg).centroid
-            x, y = robot.position
-            if math.hypot(x - cx, y - cy) > 0.08 or math.hypot(*robot.velocity) > 0.05:
-                return False
-        return True
-    ```
 - stage: code
   text: |
     ```python
@@ -215,6 +206,20 @@ responses:
         cx, cy = state.region(3).centroid
         x, y = robot.position
         return math.hypot(x - cx, y - cy) <= 0.05 and math.hypot(*robot.velocity) < 0.05
+    ```
+
+    ```python
+    # mission_finished
+    def mission_finished(state, memory):
+        """Every robot is parked on its own pad (within 0.08 m of the centre) and stopped."""
+        pads = {0: 0, 1: 2, 2: 1, 3: 3}  # robot id -> region id
+        for rid, reg in pads.items():
+            robot = state.robot(rid)
+            cx, cy = state.region(reg).centroid
+            x, y = robot.position
+            if math.hypot(x - cx, y - cy) > 0.08 or math.hypot(*robot.velocity) > 0.05:
+                return False
+        return True
     ```
 - stage: ready
   text: |

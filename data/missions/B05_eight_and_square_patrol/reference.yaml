@@ -24,6 +24,12 @@ responses:
 
     Mission finish condition:
     - [1] and [2] are finished: robot 0 completed two eights and robot 1 three laps of the yard.
+
+    Assumptions:
+    - eight done: every 6th of 24 points a loop in order within 0.12 m (choice)
+    - robot 0 goes straight to (3.5, 4) first and ends there (text: midpoint)
+    - yard: its boundary, corner to corner (text: edge)
+    - yard done: 12 corners of 3 laps in order within 0.12 m (choice)
 - stage: dependencies
   text: |
     {"tasks": [{"id": 1, "robots": [0], "description": "two figure-eights around the pillars"}, {"id": 2, "robots": [1], "description": "three clockwise laps of the yard edge"}], "dependencies": []}
@@ -77,36 +83,6 @@ responses:
       }
      ]
     }
-- stage: mission_code
-  text: |
-    ```python
-    def mission_finished(state, memory):
-        """Robot 0 passed the checkpoints of two eights in order; robot 1 the yard's corners three times."""
-        points = []
-        for lap in range(4):  # west loop, east loop, west loop, east loop
-            for k in range(24):
-                a = 2 * math.pi * k / 24
-                if lap % 2 == 0:
-                    points.append((2.5 + math.cos(a), 4.0 + math.sin(a)))
-                else:
-                    points.append((4.5 + math.cos(math.pi - a), 4.0 + math.sin(math.pi - a)))
-        points.append((3.5, 4.0))
-        eight = points[::6] + [points[-1]]
-        xmin, ymin, xmax, ymax = state.region(0).bounds
-        lap = [(xmin, ymax), (xmax, ymax), (xmax, ymin), (xmin, ymin)]
-        corners = lap * 3
-        reached = memory.get("eight", 0)
-        x, y = state.robot(0).position
-        if reached < len(eight) and math.hypot(x - eight[reached][0], y - eight[reached][1]) < 0.12:
-            reached += 1
-        memory["eight"] = reached
-        reached = memory.get("square", 0)
-        x, y = state.robot(1).position
-        if reached < len(corners) and math.hypot(x - corners[reached][0], y - corners[reached][1]) < 0.12:
-            reached += 1
-        memory["square"] = reached
-        return memory["eight"] == len(eight) and memory["square"] == len(corners)
-    ```
 - stage: code
   text: |
     ```python
@@ -169,6 +145,36 @@ responses:
             reached += 1
         memory["reached"] = reached
         return reached == len(corners)
+    ```
+
+    ```python
+    # mission_finished
+    def mission_finished(state, memory):
+        """Robot 0 passed the checkpoints of two eights in order; robot 1 the yard's corners three times."""
+        points = []
+        for lap in range(4):  # west loop, east loop, west loop, east loop
+            for k in range(24):
+                a = 2 * math.pi * k / 24
+                if lap % 2 == 0:
+                    points.append((2.5 + math.cos(a), 4.0 + math.sin(a)))
+                else:
+                    points.append((4.5 + math.cos(math.pi - a), 4.0 + math.sin(math.pi - a)))
+        points.append((3.5, 4.0))
+        eight = points[::6] + [points[-1]]
+        xmin, ymin, xmax, ymax = state.region(0).bounds
+        lap = [(xmin, ymax), (xmax, ymax), (xmax, ymin), (xmin, ymin)]
+        corners = lap * 3
+        reached = memory.get("eight", 0)
+        x, y = state.robot(0).position
+        if reached < len(eight) and math.hypot(x - eight[reached][0], y - eight[reached][1]) < 0.12:
+            reached += 1
+        memory["eight"] = reached
+        reached = memory.get("square", 0)
+        x, y = state.robot(1).position
+        if reached < len(corners) and math.hypot(x - corners[reached][0], y - corners[reached][1]) < 0.12:
+            reached += 1
+        memory["square"] = reached
+        return memory["eight"] == len(eight) and memory["square"] == len(corners)
     ```
 - stage: ready
   text: |

@@ -23,6 +23,12 @@ responses:
 
     Mission finish condition:
     - [1] is finished: all six spirals flown, a robot within 0.05 m of each of objects 0-5.
+
+    Assumptions:
+    - beacons: crossing-free (min_conflict) on spiral starts (text: one each)
+    - spiral: 32 points, r = 1.2 (1 - j/32) at angle 4 pi j/32 (text)
+    - spiral done: every 4th point in order within 0.12 m, last 0.05 m (reach)
+    - speed to start 1 m/s (max); 0.25 m from pit (region 0), obstacle 0 (choice)
 - stage: dependencies
   text: |
     {"tasks": [{"id": 1, "robots": [0, 1, 2, 3, 4, 5], "description": "one robot per beacon (objects 0-5), an inward two-turn spiral from 1.2 m east of it onto it, avoiding the pit"}], "dependencies": []}
@@ -63,31 +69,6 @@ responses:
       }
      ]
     }
-- stage: mission_code
-  text: |
-    ```python
-    def mission_finished(state, memory):
-        """Every beacon's spiral checkpoints were passed in order, the last one on the beacon itself."""
-        progress = memory.get("progress", [0] * 6)
-        done = True
-        for b in range(6):
-            bx, by = state.object(b).position
-            checkpoints = []
-            for j in range(0, 33, 4):
-                a = 4 * math.pi * j / 32
-                r = 1.2 * (1 - j / 32)
-                checkpoints.append((bx + r * math.cos(a), by + r * math.sin(a)))
-            i = progress[b]
-            if i < len(checkpoints):
-                cx, cy = checkpoints[i]
-                tol = 0.05 if i == len(checkpoints) - 1 else 0.12  # the last one: on the beacon
-                if any(math.hypot(rb.position[0] - cx, rb.position[1] - cy) < tol for rb in state.robots):
-                    i += 1
-            progress[b] = i
-            done = done and i == len(checkpoints)
-        memory["progress"] = progress
-        return done
-    ```
 - stage: code
   text: |
     ```python
@@ -118,6 +99,31 @@ responses:
     # node 1 finished
     def finished(state, memory):
         """Every beacon's spiral checkpoints (every 4th of its 32 points) were passed in order by a robot."""
+        progress = memory.get("progress", [0] * 6)
+        done = True
+        for b in range(6):
+            bx, by = state.object(b).position
+            checkpoints = []
+            for j in range(0, 33, 4):
+                a = 4 * math.pi * j / 32
+                r = 1.2 * (1 - j / 32)
+                checkpoints.append((bx + r * math.cos(a), by + r * math.sin(a)))
+            i = progress[b]
+            if i < len(checkpoints):
+                cx, cy = checkpoints[i]
+                tol = 0.05 if i == len(checkpoints) - 1 else 0.12  # the last one: on the beacon
+                if any(math.hypot(rb.position[0] - cx, rb.position[1] - cy) < tol for rb in state.robots):
+                    i += 1
+            progress[b] = i
+            done = done and i == len(checkpoints)
+        memory["progress"] = progress
+        return done
+    ```
+
+    ```python
+    # mission_finished
+    def mission_finished(state, memory):
+        """Every beacon's spiral checkpoints were passed in order, the last one on the beacon itself."""
         progress = memory.get("progress", [0] * 6)
         done = True
         for b in range(6):

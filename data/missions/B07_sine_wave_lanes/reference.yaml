@@ -22,6 +22,12 @@ responses:
 
     Mission finish condition:
     - [2] is finished: a robot within 0.05 m of each of (27, 4), (27, 7), (27, 10), (27, 13), (27, 16).
+
+    Assumptions:
+    - allocation: crossing-free (min_conflict) (text: any)
+    - start: within 0.05 m, stopped < 0.05 m/s; lane = that point (reach)
+    - all five start [2] on one step; chase curve 0.4 m ahead in x (choice)
+    - end: within 0.05 m of (27, y0) (reach); start speed 1 m/s (choice)
 - stage: dependencies
   text: |
     {"tasks": [{"id": 1, "robots": [0, 1, 2, 3, 4], "description": "line up on the five start points at x = 3"}, {"id": 2, "robots": [0, 1, 2, 3, 4], "description": "surf sine waves (amplitude 1 m, wavelength 6 m) eastwards to x = 27"}], "dependencies": [{"task": 2, "after": [1]}]}
@@ -109,16 +115,6 @@ responses:
       }
      ]
     }
-- stage: mission_code
-  text: |
-    ```python
-    def mission_finished(state, memory):
-        """Every lane's end point (27, y0) has a robot within 0.05 m."""
-        for y0 in (4.0, 7.0, 10.0, 13.0, 16.0):
-            if min(math.hypot(r.position[0] - 27.0, r.position[1] - y0) for r in state.robots) > 0.05:
-                return False
-        return True
-    ```
 - stage: code
   text: |
     ```python
@@ -140,6 +136,16 @@ responses:
             if min(math.hypot(r.position[0] - 3.0, r.position[1] - y0) for r in state.robots) > 0.05:
                 return False
         return all(math.hypot(*r.velocity) < 0.05 for r in state.robots)
+    ```
+
+    ```python
+    # mission_finished
+    def mission_finished(state, memory):
+        """Every lane's end point (27, y0) has a robot within 0.05 m."""
+        for y0 in (4.0, 7.0, 10.0, 13.0, 16.0):
+            if min(math.hypot(r.position[0] - 27.0, r.position[1] - y0) for r in state.robots) > 0.05:
+                return False
+        return True
     ```
 - stage: code
   text: |

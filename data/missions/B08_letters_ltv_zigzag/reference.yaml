@@ -29,6 +29,12 @@ responses:
 
     Mission finish condition:
     - [4] is finished: robot 7 drew the 21-corner zigzag in order and the three letters still stand.
+
+    Assumptions:
+    - letter tolerance: 0.1 m, standing within 0.15 m (choice; shape: 0.05 m)
+    - zigzag done: corners in order within 0.12 m, the last within 0.05 m (reach)
+    - to the first corner: path round the boulder, 0.25 m clearance (choice)
+    - speeds: 1 m/s (max) to the letters, 0.7 m/s for the writer throughout (text)
 - stage: dependencies
   text: |
     {"tasks": [{"id": 1, "robots": [1, 8, 10, 12, 14], "description": "form the letter L with its bottom-left corner at (5, 8)"}, {"id": 2, "robots": [0, 2, 3, 9, 15], "description": "form the letter T with its bottom-left corner at (11, 8)"}, {"id": 3, "robots": [4, 5, 6, 11, 13], "description": "form the letter V with its bottom-left corner at (17, 8)"}, {"id": 4, "robots": [7], "description": "underline the word with a zigzag from x = 17 to x = 7 along y = 6.5"}], "dependencies": [{"task": 4, "after": [1, 2, 3]}]}
@@ -181,30 +187,6 @@ responses:
       }
      ]
     }
-- stage: mission_code
-  text: |
-    ```python
-    def mission_finished(state, memory):
-        """Robot 7 passed the zigzag's 21 corners in order, and the 15 letter points are still held."""
-        corners = [(17.0 - 0.5 * k, 6.9 if k % 2 == 0 else 6.1) for k in range(21)]
-        reached = memory.get("reached", 0)
-        x, y = state.robot(7).position
-        if reached < len(corners):
-            tol = 0.05 if reached == len(corners) - 1 else 0.12
-            if math.hypot(x - corners[reached][0], y - corners[reached][1]) < tol:
-                reached += 1
-        memory["reached"] = reached
-        letters = [
-            (5, 8), (5, 9), (5, 10), (6, 8), (7, 8),  # L
-            (11, 10), (12, 10), (13, 10), (12, 9), (12, 8),  # T
-            (17, 10), (17.5, 9), (18, 8), (18.5, 9), (19, 10),  # V
-        ]
-        held = all(
-            min(math.hypot(r.position[0] - px, r.position[1] - py) for r in state.robots) <= 0.15
-            for px, py in letters
-        )
-        return reached == len(corners) and held
-    ```
 - stage: code
   text: |
     ```python
@@ -292,6 +274,30 @@ responses:
             if min(near) > 0.1:
                 return False
         return True
+    ```
+
+    ```python
+    # mission_finished
+    def mission_finished(state, memory):
+        """Robot 7 passed the zigzag's 21 corners in order, and the 15 letter points are still held."""
+        corners = [(17.0 - 0.5 * k, 6.9 if k % 2 == 0 else 6.1) for k in range(21)]
+        reached = memory.get("reached", 0)
+        x, y = state.robot(7).position
+        if reached < len(corners):
+            tol = 0.05 if reached == len(corners) - 1 else 0.12
+            if math.hypot(x - corners[reached][0], y - corners[reached][1]) < tol:
+                reached += 1
+        memory["reached"] = reached
+        letters = [
+            (5, 8), (5, 9), (5, 10), (6, 8), (7, 8),  # L
+            (11, 10), (12, 10), (13, 10), (12, 9), (12, 8),  # T
+            (17, 10), (17.5, 9), (18, 8), (18.5, 9), (19, 10),  # V
+        ]
+        held = all(
+            min(math.hypot(r.position[0] - px, r.position[1] - py) for r in state.robots) <= 0.15
+            for px, py in letters
+        )
+        return reached == len(corners) and held
     ```
 - stage: code
   text: |

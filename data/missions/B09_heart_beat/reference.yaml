@@ -24,6 +24,12 @@ responses:
 
     Mission finish condition:
     - [2] is finished: after the heart formed, it was complete at scale 1.25, 1.0, 1.25 and again 1.0.
+
+    Assumptions:
+    - heart tolerance: 0.05 m at each point (shape)
+    - beats: next move once all within 0.05 m of targets (choice)
+    - beat done: within 0.08 m at 1.25, 1.0, 1.25, 1.0 in order (choice)
+    - forming speed 0.9 m/s; 0.25 m from the flowerbed (region 0) (choice)
 - stage: dependencies
   text: |
     {"tasks": [{"id": 1, "robots": [0, 1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11], "description": "form the heart curve (0.15 m units, origin (8, 8)), one robot every 30 degrees of t"}, {"id": 2, "robots": [0, 1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11], "description": "beat twice: scale 1.25 and back, twice, at most 0.4 m/s"}], "dependencies": [{"task": 2, "after": [1]}]}
@@ -185,36 +191,6 @@ responses:
       }
      ]
     }
-- stage: mission_code
-  text: |
-    ```python
-    def mission_finished(state, memory):
-        """After the heart formed, it was complete at scale 1.25, 1.0, 1.25 and 1.0 in that order."""
-        def heart(scale):
-            points = []
-            for k in range(12):
-                t = math.radians(30 * k)
-                x = 16 * math.sin(t) ** 3
-                y = 13 * math.cos(t) - 5 * math.cos(2 * t) - 2 * math.cos(3 * t) - math.cos(4 * t)
-                points.append((8.0 + 0.15 * scale * x, 8.0 + 0.15 * scale * y))
-            return points
-
-        def complete(points, tol):
-            return all(
-                min(math.hypot(r.position[0] - px, r.position[1] - py) for r in state.robots) <= tol
-                for px, py in points
-            )
-
-        if not memory.get("formed"):
-            memory["formed"] = complete(heart(1.0), 0.05)
-            return False
-        seen = memory.get("seen", 0)
-        scales = [1.25, 1.0, 1.25, 1.0]
-        if seen < len(scales) and complete(heart(scales[seen]), 0.08):
-            seen += 1
-        memory["seen"] = seen
-        return seen == len(scales)
-    ```
 - stage: code
   text: |
     ```python
@@ -258,6 +234,36 @@ responses:
             )
 
         return complete(heart(1.0), 0.05)
+    ```
+
+    ```python
+    # mission_finished
+    def mission_finished(state, memory):
+        """After the heart formed, it was complete at scale 1.25, 1.0, 1.25 and 1.0 in that order."""
+        def heart(scale):
+            points = []
+            for k in range(12):
+                t = math.radians(30 * k)
+                x = 16 * math.sin(t) ** 3
+                y = 13 * math.cos(t) - 5 * math.cos(2 * t) - 2 * math.cos(3 * t) - math.cos(4 * t)
+                points.append((8.0 + 0.15 * scale * x, 8.0 + 0.15 * scale * y))
+            return points
+
+        def complete(points, tol):
+            return all(
+                min(math.hypot(r.position[0] - px, r.position[1] - py) for r in state.robots) <= tol
+                for px, py in points
+            )
+
+        if not memory.get("formed"):
+            memory["formed"] = complete(heart(1.0), 0.05)
+            return False
+        seen = memory.get("seen", 0)
+        scales = [1.25, 1.0, 1.25, 1.0]
+        if seen < len(scales) and complete(heart(scales[seen]), 0.08):
+            seen += 1
+        memory["seen"] = seen
+        return seen == len(scales)
     ```
 - stage: code
   text: |

@@ -23,6 +23,12 @@ responses:
     Mission finish condition:
     - [2] is finished: every robot is 90 degrees counter-clockwise of where it stood in the complete
       ring (within 0.05 m) and the ring is complete again.
+
+    Assumptions:
+    - ring tolerance: 0.05 m at each point (shape)
+    - arcs: 24 points a quarter, every 3.75 deg, all started on one step (choice)
+    - turn done: at arc ends; finish: 0.05 m of ring point turned 90 deg ccw (reach)
+    - to the ring: 1 m/s (max), 0.3 m clearance round the tower (choice)
 - stage: dependencies
   text: |
     {"tasks": [{"id": 1, "robots": [0, 1, 2, 3, 4, 5, 6, 7], "description": "ring of radius 2 m around the tower, evenly spaced, one due east"}, {"id": 2, "robots": [0, 1, 2, 3, 4, 5, 6, 7], "description": "rotate the ring a quarter turn anticlockwise along the circle at most 0.3 m/s"}], "dependencies": [{"task": 2, "after": [1]}]}
@@ -141,31 +147,6 @@ responses:
       }
      ]
     }
-- stage: mission_code
-  text: |
-    ```python
-    def mission_finished(state, memory):
-        """Every robot stands 90 degrees anticlockwise of its place in the complete ring, within 0.05 m."""
-        cx, cy = 7.0, 5.0
-        ring = [(cx + 2.0 * math.cos(math.radians(45 * k)), cy + 2.0 * math.sin(math.radians(45 * k)))
-                for k in range(8)]
-        complete = all(
-            min(math.hypot(r.position[0] - x, r.position[1] - y) for r in state.robots) <= 0.05
-            for x, y in ring
-        )
-        if "start" not in memory:
-            if complete:
-                memory["start"] = {
-                    str(r.id): math.atan2(r.position[1] - cy, r.position[0] - cx) for r in state.robots
-                }
-            return False
-        for r in state.robots:
-            a = memory["start"][str(r.id)] + math.pi / 2
-            gx, gy = cx + 2.0 * math.cos(a), cy + 2.0 * math.sin(a)
-            if math.hypot(r.position[0] - gx, r.position[1] - gy) > 0.05:
-                return False
-        return True
-    ```
 - stage: code
   text: |
     ```python
@@ -196,6 +177,31 @@ responses:
                 return False
         return True
     ```
+
+    ```python
+    # mission_finished
+    def mission_finished(state, memory):
+        """Every robot stands 90 degrees anticlockwise of its place in the complete ring, within 0.05 m."""
+        cx, cy = 7.0, 5.0
+        ring = [(cx + 2.0 * math.cos(math.radians(45 * k)), cy + 2.0 * math.sin(math.radians(45 * k)))
+                for k in range(8)]
+        complete = all(
+            min(math.hypot(r.position[0] - x, r.position[1] - y) for r in state.robots) <= 0.05
+            for x, y in ring
+        )
+        if "start" not in memory:
+            if complete:
+                memory["start"] = {
+                    str(r.id): math.atan2(r.position[1] - cy, r.position[0] - cx) for r in state.robots
+                }
+            return False
+        for r in state.robots:
+            a = memory["start"][str(r.id)] + math.pi / 2
+            gx, gy = cx + 2.0 * math.cos(a), cy + 2.0 * math.sin(a)
+            if math.hypot(r.position[0] - gx, r.position[1] - gy) > 0.05:
+                return False
+        return True
+    ```
 - stage: code
   text: |
     ```python
@@ -221,18 +227,8 @@ responses:
     ```python
     # node 2 finished
     def finished(state, memory):
-        """Every robot is within 0.05 m of the point 90 degrees anticlockwise of where it started."""
-        cx, cy = state.obstacle(0).centroid
-        if "start" not in memory:
-            memory["start"] = {
-                str(r.id): math.atan2(r.position[1] - cy, r.position[0] - cx) for r in state.robots
-            }
-        for r in state.robots:
-            a = memory["start"][str(r.id)] + math.pi / 2
-            gx, gy = cx + 2.0 * math.cos(a), cy + 2.0 * math.sin(a)
-            if math.hypot(r.position[0] - gx, r.position[1] - gy) > 0.05:
-                return False
-        return True
+        """Every robot has completed its quarter-turn path (execute stored the start angles)."""
+        return "start" in memory and all(state.robot(i).command_done for i in range(8))
     ```
 - stage: ready
   text: |

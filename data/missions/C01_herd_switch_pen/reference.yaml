@@ -20,6 +20,12 @@ responses:
 
     Mission finish condition:
     - every sheep is inside region 0, or every sheep is inside region 2.
+
+    Assumptions:
+    - purple sheep: all herdable objects, 0-7 (no colours)
+    - herding: Strombom (lib.goals.herd, standoff 0.6 m) to the pen centre (choice)
+    - near the lake: centre under 1.0 m from its boundary (text; centre: choice)
+    - speed 1.2 m/s (max) (choice)
 - stage: dependencies
   text: |
     {"tasks": [{"id": 1, "robots": [0, 1, 2, 3], "description": "herd sheep 0-7 into region 0"}], "dependencies": []}
@@ -61,14 +67,6 @@ responses:
       }
      ]
     }
-- stage: mission_code
-  text: |
-    ```python
-    def mission_finished(state, memory):
-        """Every sheep is inside one pen: the east pen (region 0) or the south pen (region 2)."""
-        sheep = [o.position for o in state.objects if o.kind == "herdable"]
-        return any(all(state.region(r).contains(p) for p in sheep) for r in (0, 2))
-    ```
 - stage: code
   text: |
     ```python
@@ -96,6 +94,14 @@ responses:
         """Every sheep is inside the east pen."""
         pen = state.region(0)
         return all(pen.contains(o.position) for o in state.objects if o.kind == "herdable")
+    ```
+
+    ```python
+    # mission_finished
+    def mission_finished(state, memory):
+        """Every sheep is inside one pen: the east pen (region 0) or the south pen (region 2)."""
+        sheep = [o.position for o in state.objects if o.kind == "herdable"]
+        return any(all(state.region(r).contains(p) for p in sheep) for r in (0, 2))
     ```
 - stage: replan
   text: |

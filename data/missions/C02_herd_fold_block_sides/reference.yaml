@@ -26,6 +26,13 @@ responses:
     Mission finish condition:
     - [2] and [3] are finished: robots 0-2 stand on the three left-side points and robots 3-4 on the two
       right-side points of region 1 (within 0.1 m each).
+
+    Assumptions:
+    - herding: Strombom (lib.goals.herd) to the fold; all in region 1 (herd)
+    - block: x = 8.5, y = 6.27, 7.6, 8.93; x = 13.5, y = 6.6, 8.6 (part centres)
+    - block tolerance: 0.1 m at each point (choice)
+    - robots 3-4: round below the fold on y = 4.4 and 3.9 (flock clear)
+    - speeds: 1.2 m/s (max) herding, 0.6 m/s left, 0.9 m/s right (choice)
 - stage: dependencies
   text: |
     {"tasks": [{"id": 1, "robots": [0, 1, 2, 3, 4], "description": "herd sheep 0-8 into region 1"}, {"id": 2, "robots": [0, 1, 2], "description": "block the left side of region 1"}, {"id": 3, "robots": [3, 4], "description": "block the right side of region 1"}], "dependencies": [{"task": 2, "after": [1]}, {"task": 3, "after": [1]}]}
@@ -106,21 +113,6 @@ responses:
       }
      ]
     }
-- stage: mission_code
-  text: |
-    ```python
-    def mission_finished(state, memory):
-        """Both sides of the fold are blocked: robots 0-2 on the left points, 3-4 on the right points."""
-        fold = state.region(1)
-        xmin, ymin, xmax, ymax = fold.bounds
-        left = [(xmin - 0.5, ymin + (k + 0.5) * (ymax - ymin) / 3) for k in range(3)]
-        right = [(xmax + 0.5, ymin + (k + 0.5) * (ymax - ymin) / 2) for k in range(2)]
-        for ids, slots in (([0, 1, 2], left), ([3, 4], right)):
-            for sx, sy in slots:
-                if min(math.hypot(state.robot(i).position[0] - sx, state.robot(i).position[1] - sy) for i in ids) > 0.1:
-                    return False
-        return True
-    ```
 - stage: code
   text: |
     ```python
@@ -140,6 +132,21 @@ responses:
         """Every sheep is inside the fold."""
         fold = state.region(1)
         return all(fold.contains(o.position) for o in state.objects if o.kind == "herdable")
+    ```
+
+    ```python
+    # mission_finished
+    def mission_finished(state, memory):
+        """Both sides of the fold are blocked: robots 0-2 on the left points, 3-4 on the right points."""
+        fold = state.region(1)
+        xmin, ymin, xmax, ymax = fold.bounds
+        left = [(xmin - 0.5, ymin + (k + 0.5) * (ymax - ymin) / 3) for k in range(3)]
+        right = [(xmax + 0.5, ymin + (k + 0.5) * (ymax - ymin) / 2) for k in range(2)]
+        for ids, slots in (([0, 1, 2], left), ([3, 4], right)):
+            for sx, sy in slots:
+                if min(math.hypot(state.robot(i).position[0] - sx, state.robot(i).position[1] - sy) for i in ids) > 0.1:
+                    return False
+        return True
     ```
 - stage: code
   text: |

@@ -26,6 +26,15 @@ responses:
     Mission finish condition:
     - [3] is finished after [1]: the coverage of region 0 is at least 0.6 and all seven robots are
       inside region 2, nearly stopped (they start there, so coverage must be checked too).
+
+    Assumptions:
+    - lanes: 8 vertical, 1.44 m apart, 2 per robot, ends 0.4 m in (60 % suffices)
+    - guard row: centred on the gate (3, 12), along x (line up)
+    - guard tolerance: 0.1 m at each point (choice; line up: 0.05 m)
+    - base: 7 points 0.6 m apart about (2.8, 2.4) (choice; gather: 0.5 m)
+    - based: all inside region 2, stopped < 0.05 m/s (text)
+    - speeds: 1 m/s (max) sweeping and to the gate, 0.9 m/s to the base (choice)
+    - clearance round obstacles 0, 1: 0.25 m (choice)
 - stage: dependencies
   text: |
     {"tasks": [{"id": 1, "robots": [0, 1, 2, 3], "description": "sweep region 0 until 60% covered"}, {"id": 2, "robots": [4, 5, 6], "description": "stand in a row at region 1"}, {"id": 3, "robots": [0, 1, 2, 3, 4, 5, 6], "description": "gather inside region 2"}], "dependencies": [{"task": 3, "after": [1, 2]}]}
@@ -99,17 +108,6 @@ responses:
       }
      ]
     }
-- stage: mission_code
-  text: |
-    ```python
-    def mission_finished(state, memory):
-        """The sweep is done (coverage of region 0 >= 0.6: the robots start at the base) and all seven
-        robots are back inside the base (region 2), nearly stopped."""
-        if state.coverage(0) < 0.6:
-            return False
-        base = state.region(2)
-        return all(base.contains(r.position) and math.hypot(*r.velocity) < 0.05 for r in state.robots)
-    ```
 - stage: code
   text: |
     ```python
@@ -170,6 +168,17 @@ responses:
         row = [(cx - 0.8, cy), (cx, cy), (cx + 0.8, cy)]
         robots = [state.robot(i).position for i in (4, 5, 6)]
         return all(min(math.hypot(x - px, y - py) for x, y in robots) <= 0.1 for px, py in row)
+    ```
+
+    ```python
+    # mission_finished
+    def mission_finished(state, memory):
+        """The sweep is done (coverage of region 0 >= 0.6: the robots start at the base) and all seven
+        robots are back inside the base (region 2), nearly stopped."""
+        if state.coverage(0) < 0.6:
+            return False
+        base = state.region(2)
+        return all(base.contains(r.position) and math.hypot(*r.velocity) < 0.05 for r in state.robots)
     ```
 - stage: code
   text: |

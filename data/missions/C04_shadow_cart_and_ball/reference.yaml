@@ -24,6 +24,13 @@ responses:
 
     Mission finish condition:
     - [3] is finished: robots 0-2 inside region 0, nearly stopped.
+
+    Assumptions:
+    - caught up: whole team first within 1.0 m of its target (text)
+    - follow: 0.6 m; cart: 2 goals round it, first behind; ball: 1 behind (choice)
+    - 20 s: unbroken from catching up; a break restarts the clock (text)
+    - garage: 3 points 0.6 m apart about (11, 7), inside, stopped < 0.05 m/s (text)
+    - speeds: 1 m/s shadowing, 0.8 m/s parking; 0.25 m round obstacle 0 (choice)
 - stage: dependencies
   text: |
     {"tasks": [{"id": 1, "robots": [0, 1], "description": "follow object 0 within 1 m for 20 s"}, {"id": 2, "robots": [2], "description": "follow object 1 within 1 m for 20 s"}, {"id": 3, "robots": [0, 1, 2], "description": "park in region 0"}], "dependencies": [{"task": 3, "after": [1, 2]}]}
@@ -90,14 +97,6 @@ responses:
       }
      ]
     }
-- stage: mission_code
-  text: |
-    ```python
-    def mission_finished(state, memory):
-        """Robots 0-2 are parked: inside the garage (region 0) and nearly stopped."""
-        garage = state.region(0)
-        return all(garage.contains(r.position) and math.hypot(*r.velocity) < 0.05 for r in state.robots)
-    ```
 - stage: code
   text: |
     ```python
@@ -148,6 +147,14 @@ responses:
         if memory.get("since") is None:
             memory["since"] = state.time
         return state.time - memory["since"] >= 20.0
+    ```
+
+    ```python
+    # mission_finished
+    def mission_finished(state, memory):
+        """Robots 0-2 are parked: inside the garage (region 0) and nearly stopped."""
+        garage = state.region(0)
+        return all(garage.contains(r.position) and math.hypot(*r.velocity) < 0.05 for r in state.robots)
     ```
 - stage: code
   text: |

@@ -27,6 +27,17 @@ responses:
 
     Mission finish condition:
     - [2] is finished: six robots evenly on the circle of radius 1.2 m around (18, 6) (+-0.1 m).
+
+    Assumptions:
+    - slots: robots 0-5 by id at y = 2.0, 3.5, ..., 9.5, x = 2 + 0.5 t to 17 (text)
+    - line speed: up to 0.6 m/s towards the moving slot (to keep up)
+    - line done: within 0.1 m of slots at x = 17 (choice; line up: 0.05 m)
+    - near the minefield: centre < 0.8 m from its boundary (text; centre: choice)
+    - rally: 6 points 0.6 m apart at (7, 2.5), stopped < 0.05 m/s inside (choice)
+    - circle: 6 points 60 deg apart about region 2, first due east (shape)
+    - circle tolerance: 0.1 m each; finish: r +-0.1 m, gaps < 80 deg (choice)
+    - speeds: 0.8 m/s to rally, 0.9 m/s to circle (choice)
+    - clearance round the minefield and obstacle 0: 0.3 m (choice)
 - stage: dependencies
   text: |
     {"tasks": [{"id": 1, "robots": [0, 1, 2, 3, 4, 5], "description": "advance east in a line to x = 17 at 0.5 m/s"}, {"id": 2, "robots": [0, 1, 2, 3, 4, 5], "description": "circle of radius 1.2 m around region 2"}], "dependencies": [{"task": 2, "after": [1]}]}
@@ -81,22 +92,6 @@ responses:
       }
      ]
     }
-- stage: mission_code
-  text: |
-    ```python
-    def mission_finished(state, memory):
-        """Six robots stand evenly on the circle of radius 1.2 m around the beacon (region 2)."""
-        cx, cy = state.region(2).centroid
-        angles = []
-        for robot in state.robots:
-            x, y = robot.position
-            if abs(math.hypot(x - cx, y - cy) - 1.2) > 0.1:
-                return False
-            angles.append(math.atan2(y - cy, x - cx))
-        angles = sorted(angles)
-        gaps = [b - a for a, b in zip(angles, angles[1:])] + [angles[0] + 2 * math.pi - angles[-1]]
-        return max(gaps) < math.radians(80)
-    ```
 - stage: code
   text: |
     ```python
@@ -128,6 +123,22 @@ responses:
             if math.hypot(x - 17.0, y - (2.0 + 1.5 * k)) > 0.1:
                 return False
         return True
+    ```
+
+    ```python
+    # mission_finished
+    def mission_finished(state, memory):
+        """Six robots stand evenly on the circle of radius 1.2 m around the beacon (region 2)."""
+        cx, cy = state.region(2).centroid
+        angles = []
+        for robot in state.robots:
+            x, y = robot.position
+            if abs(math.hypot(x - cx, y - cy) - 1.2) > 0.1:
+                return False
+            angles.append(math.atan2(y - cy, x - cx))
+        angles = sorted(angles)
+        gaps = [b - a for a, b in zip(angles, angles[1:])] + [angles[0] + 2 * math.pi - angles[-1]]
+        return max(gaps) < math.radians(80)
     ```
 - stage: replan
   text: |

@@ -27,6 +27,14 @@ responses:
     - the escort is over (after the intruder entered region 1, robots 0-3 stayed within 1.2 m of it for
       15 s in a row) and robots 4-9 stand on the circle of radius 2.0 m around (4.5, 4.5) (+-0.1 m, no
       angular gap above 80 degrees).
+
+    Assumptions:
+    - wait in region 2 at the starts until object 0's centre is in region 1 (choice)
+    - escort: 4 goals 0.7 m round the intruder, first behind (choice; follow: 0.5 m)
+    - 15 s: unbroken from all four within 1.2 m; a break restarts (text)
+    - tower ring: 6 points, r 2.0 m, first due east (text; surround)
+    - ring tolerance: 0.1 m each; finish: r +-0.1 m, gaps < 80 deg (choice)
+    - speeds: 1 m/s (max) escorting, 0.8 m/s to the ring (choice)
 - stage: dependencies
   text: |
     {"tasks": [{"id": 1, "robots": [0, 1, 2, 3], "description": "wait in region 2"}, {"id": 2, "robots": [4, 5, 6, 7, 8, 9], "description": "ring of radius 2 m around region 3"}], "dependencies": []}
@@ -80,36 +88,6 @@ responses:
       }
      ]
     }
-- stage: mission_code
-  text: |
-    ```python
-    def mission_finished(state, memory):
-        """The escort is over (robots 0-3 within 1.2 m of the intruder for 15 s in a row after it entered
-        the courtyard) and robots 4-9 stand evenly 2.0 m from the tower's centre."""
-        ix, iy = state.object(0).position
-        if state.region(1).contains((ix, iy)):
-            memory["entered"] = True
-        if memory.get("entered"):
-            close = all(math.hypot(state.robot(i).position[0] - ix, state.robot(i).position[1] - iy) <= 1.2
-                        for i in (0, 1, 2, 3))
-            if not close:
-                memory["since"] = None
-            elif memory.get("since") is None:
-                memory["since"] = state.time
-        since = memory.get("since")
-        if since is None or state.time - since < 15.0:
-            return False
-        cx, cy = state.region(3).centroid
-        angles = []
-        for i in (4, 5, 6, 7, 8, 9):
-            x, y = state.robot(i).position
-            if abs(math.hypot(x - cx, y - cy) - 2.0) > 0.1:
-                return False
-            angles.append(math.atan2(y - cy, x - cx))
-        angles = sorted(angles)
-        gaps = [b - a for a, b in zip(angles, angles[1:])] + [angles[0] + 2 * math.pi - angles[-1]]
-        return max(gaps) < math.radians(80)
-    ```
 - stage: code
   text: |
     ```python
@@ -153,6 +131,36 @@ responses:
         spots = [(cx + 2.0 * math.cos(k * math.pi / 3), cy + 2.0 * math.sin(k * math.pi / 3)) for k in range(6)]
         robots = [state.robot(i).position for i in (4, 5, 6, 7, 8, 9)]
         return all(min(math.hypot(x - sx, y - sy) for x, y in robots) <= 0.1 for sx, sy in spots)
+    ```
+
+    ```python
+    # mission_finished
+    def mission_finished(state, memory):
+        """The escort is over (robots 0-3 within 1.2 m of the intruder for 15 s in a row after it entered
+        the courtyard) and robots 4-9 stand evenly 2.0 m from the tower's centre."""
+        ix, iy = state.object(0).position
+        if state.region(1).contains((ix, iy)):
+            memory["entered"] = True
+        if memory.get("entered"):
+            close = all(math.hypot(state.robot(i).position[0] - ix, state.robot(i).position[1] - iy) <= 1.2
+                        for i in (0, 1, 2, 3))
+            if not close:
+                memory["since"] = None
+            elif memory.get("since") is None:
+                memory["since"] = state.time
+        since = memory.get("since")
+        if since is None or state.time - since < 15.0:
+            return False
+        cx, cy = state.region(3).centroid
+        angles = []
+        for i in (4, 5, 6, 7, 8, 9):
+            x, y = state.robot(i).position
+            if abs(math.hypot(x - cx, y - cy) - 2.0) > 0.1:
+                return False
+            angles.append(math.atan2(y - cy, x - cx))
+        angles = sorted(angles)
+        gaps = [b - a for a, b in zip(angles, angles[1:])] + [angles[0] + 2 * math.pi - angles[-1]]
+        return max(gaps) < math.radians(80)
     ```
 - stage: replan
   text: |

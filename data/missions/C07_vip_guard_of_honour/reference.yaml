@@ -26,6 +26,13 @@ responses:
 
     Mission finish condition:
     - object 0 (the VIP) is inside region 3 (the exit), whatever the state of [2] and [3].
+
+    Assumptions:
+    - guard and line tolerance: 0.1 m at each point (choice; line up: 0.05 m)
+    - walked past: the VIP's x above 14.5, 0.5 m past the last pair (choice)
+    - escorts: robots 8-11, the four in region 0 (the entrance)
+    - escort: 4 goals 0.7 m round the VIP, first behind; no finish (choice)
+    - speeds: 0.9 m/s to guard, 0.8 m/s to line, 1 m/s (max) escorting (choice)
 - stage: dependencies
   text: |
     {"tasks": [{"id": 1, "robots": [0, 1, 2, 3, 4, 5, 6, 7], "description": "guard of honour: rows at y = 3 and y = 7, held until the VIP is past"}, {"id": 2, "robots": [8, 9, 10, 11], "description": "escort object 0 until the mission ends"}, {"id": 3, "robots": [0, 1, 2, 3, 4, 5, 6, 7], "description": "close ranks: a line at x = 13, y = 1.5..8.5"}], "dependencies": [{"task": 3, "after": [1]}]}
@@ -170,13 +177,6 @@ responses:
       }
      ]
     }
-- stage: mission_code
-  text: |
-    ```python
-    def mission_finished(state, memory):
-        """The VIP (object 0) has reached the exit (region 3)."""
-        return state.region(3).contains(state.object(0).position)
-    ```
 - stage: code
   text: |
     ```python
@@ -219,6 +219,13 @@ responses:
     def finished(state, memory):
         """The escort has no finish of its own: it runs until the mission ends."""
         return False
+    ```
+
+    ```python
+    # mission_finished
+    def mission_finished(state, memory):
+        """The VIP (object 0) has reached the exit (region 3)."""
+        return state.region(3).contains(state.object(0).position)
     ```
 - stage: code
   text: |

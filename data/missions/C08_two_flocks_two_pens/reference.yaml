@@ -21,6 +21,11 @@ responses:
 
     Mission finish condition:
     - every white sheep (0-5) is inside region 0 and every orange sheep (6-12) is inside region 1.
+
+    Assumptions:
+    - flocks: white sheep 0-5, orange 6-12 (colour)
+    - herding: Strombom (lib.goals.herd) to the pen, sheep outside (choice)
+    - speed 1.3 m/s (max) (choice)
 - stage: dependencies
   text: |
     {"tasks": [{"id": 1, "robots": [0, 1, 2], "description": "herd white sheep 0-5 into region 0"}, {"id": 2, "robots": [0, 1, 2], "description": "herd orange sheep 6-12 into region 1"}], "dependencies": [{"task": 2, "after": [1]}]}
@@ -86,19 +91,6 @@ responses:
       }
      ]
     }
-- stage: mission_code
-  text: |
-    ```python
-    def mission_finished(state, memory):
-        """Every white sheep is in the north-east pen (region 0), every orange one in the south-west pen (region 1)."""
-        for o in state.objects:
-            if o.kind != "herdable":
-                continue
-            pen = state.region(0) if o.color == "white" else state.region(1)
-            if not pen.contains(o.position):
-                return False
-        return True
-    ```
 - stage: code
   text: |
     ```python
@@ -119,6 +111,19 @@ responses:
         """Every white sheep is inside the north-east pen."""
         pen = state.region(0)
         return all(pen.contains(o.position) for o in state.objects if o.kind == "herdable" and o.color == "white")
+    ```
+
+    ```python
+    # mission_finished
+    def mission_finished(state, memory):
+        """Every white sheep is in the north-east pen (region 0), every orange one in the south-west pen (region 1)."""
+        for o in state.objects:
+            if o.kind != "herdable":
+                continue
+            pen = state.region(0) if o.color == "white" else state.region(1)
+            if not pen.contains(o.position):
+                return False
+        return True
     ```
 - stage: code
   text: |

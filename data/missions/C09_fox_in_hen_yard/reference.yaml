@@ -25,6 +25,14 @@ responses:
 
     Mission finish condition:
     - [3] is finished: robots 0 and 1 inside region 2, nearly stopped.
+
+    Assumptions:
+    - patrol: each loops its fence at 0.8 m/s from its start (choice)
+    - fox gets in: object 0's centre inside region 0 (choice)
+    - chase: 2 goals 0.5 m round the fox, first behind (follow)
+    - 10 s: unbroken from both within 1.0 m; a break restarts (text)
+    - kennel: 2 points 0.6 m apart at (1.3, 0.9), stopped < 0.05 m/s inside (choice)
+    - speeds: 1 m/s chasing, 0.8 m/s to kennel; 0.25 m round obstacle 0 (choice)
 - stage: dependencies
   text: |
     {"tasks": [{"id": 1, "robots": [0, 1], "description": "patrol the north and west fences"}], "dependencies": []}
@@ -74,14 +82,6 @@ responses:
       }
      ]
     }
-- stage: mission_code
-  text: |
-    ```python
-    def mission_finished(state, memory):
-        """Both robots are in the kennel (region 2) and nearly stopped."""
-        kennel = state.region(2)
-        return all(kennel.contains(r.position) and math.hypot(*r.velocity) < 0.05 for r in state.robots)
-    ```
 - stage: code
   text: |
     ```python
@@ -106,6 +106,14 @@ responses:
     def finished(state, memory):
         """Patrolling has no finish of its own: only the trigger ends it."""
         return False
+    ```
+
+    ```python
+    # mission_finished
+    def mission_finished(state, memory):
+        """Both robots are in the kennel (region 2) and nearly stopped."""
+        kennel = state.region(2)
+        return all(kennel.contains(r.position) and math.hypot(*r.velocity) < 0.05 for r in state.robots)
     ```
 - stage: replan
   text: |

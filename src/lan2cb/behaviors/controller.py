@@ -48,7 +48,7 @@ class Controller:
         if robot_id not in self._index:
             raise KeyError(f"no robot with id {robot_id}")
         track = self._tracks[robot_id]
-        if track.command != command:
+        if track.command is not command and track.command != command:
             self._tracks[robot_id] = _Track(command)
 
     def command(self, robot_id: int) -> AnyCommand:
@@ -58,6 +58,42 @@ class Controller:
     def reached(self, robot_id: int) -> bool:
         """True once a go-to or (non-looping) path command has arrived at its final point."""
         return self._tracks[robot_id].reached
+
+    def done_flags(self, positions: np.ndarray) -> list[bool]:
+        """Per robot (world order): is its current command complete at ``positions`` (N, 2)?
+
+        A go-to within its tolerance of the goal, a non-looping path on its last waypoint within
+        its tolerance, a hold: True. Still driving, a looping path, a velocity: False.
+        """
+        return [self.is_done(rid, positions[self._index[rid]]) for rid in self.robot_ids]
+
+    def is_done(self, robot_id: int, position: np.ndarray) -> bool:
+        """Is ``robot_id``'s current command complete with the robot at ``position``?"""
+        track = self._tracks[robot_id]
+        cmd = track.command
+        if isinstance(cmd, Hold):
+            return True
+        if isinstance(cmd, GoTo):
+            return track.reached or math.dist(position, (cmd.x, cmd.y)) <= cmd.tolerance
+        if isinstance(cmd, FollowPath) and not cmd.loop:
+            last = cmd.waypoints[-1]
+            return track.index == len(cmd.waypoints) - 1 and (
+                track.reached or math.dist(position, (last.x, last.y)) <= cmd.tolerance
+            )
+        return False
+
+    def stop(self, robot_id: int, position: np.ndarray) -> None:
+        """Stop ``robot_id``: a robot whose go-to or path is complete (within its tolerance)
+        settles on its final point; any other robot holds where it is."""
+        track = self._tracks[robot_id]
+        cmd = track.command
+        if isinstance(cmd, GoTo | FollowPath) and self.is_done(robot_id, position):
+            last = cmd if isinstance(cmd, GoTo) else cmd.waypoints[-1]
+            goal = GoTo(x=last.x, y=last.y, speed=cmd.speed, tolerance=cmd.tolerance)
+            if goal != cmd:
+                self._tracks[robot_id] = _Track(goal, reached=True)
+            return
+        self.set_command(robot_id, Hold())
 
     def velocities(self, positions: np.ndarray) -> np.ndarray:
         """Desired velocities (N, 2), m/s, for robots at ``positions`` (N, 2) metres."""

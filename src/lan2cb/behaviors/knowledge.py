@@ -5,6 +5,7 @@ from __future__ import annotations
 
 import importlib
 import inspect
+import re
 from types import ModuleType
 
 SUBLIBRARIES: tuple[tuple[str, str], ...] = (
@@ -178,6 +179,15 @@ def public_methods(cls: type) -> list[tuple[str, object]]:
     return sorted(found.items())
 
 
+_UNITS = re.compile(r",? \(x, y\)(?:,| in) metres(?=[.;,)]|$)|, (?:metres|m/s)(?=[.;])")
+"""Unit phrases the compact form drops: its header says once that points are (x, y) in metres and
+speeds m/s."""
+
+
+def _without_units(text: str) -> str:
+    return _UNITS.sub("", text.replace("``", ""))
+
+
 def knowledge_base_compact() -> str:
     """The knowledge base in compact form (same members, shorter text): what code prompts show."""
     parts = [
@@ -188,9 +198,10 @@ def knowledge_base_compact() -> str:
         module = importlib.import_module(f"lan2cb.behaviors.{modname}")
         parts.append(f"\n## lib.{modname}: {title}")
         if module.__doc__:
-            parts.append(" ".join(inspect.cleandoc(module.__doc__).split()))
+            intro = " ".join(inspect.cleandoc(module.__doc__).split())
+            parts.append(re.sub(r":\w+:`([^`]+)`", r"\1", intro).replace("``", ""))
         for name, obj in public_members(module):
-            parts.append(render_compact(f"lib.{modname}", name, obj).replace("``", ""))
+            parts.append(_without_units(render_compact(f"lib.{modname}", name, obj)))
     shield = importlib.import_module("lan2cb.behaviors.shield")
     parts.append("\n## Safety shield (filters every command)")
     parts.append(" ".join(inspect.cleandoc(shield.__doc__ or "").split()))

@@ -1,7 +1,7 @@
 """Motion generation: collision-free paths and waypoints made of straight segments.
 
-Build a ``PathPlanner`` once per world and ask it for paths: they avoid obstacles and
-forbidden regions with a clearance and end exactly at the goal. Waypoints are (x, y) in metres with
+``PathPlanner(state.world, clearance)`` gives paths that avoid obstacles and forbidden regions with
+a clearance and end exactly at the goal (it is cached: call it at every step). Waypoints are (x, y) in metres with
 an optional approach speed in m/s; pass them to ``lib.commands.follow_path``. This library only
 plans straight-line motion: it makes no spirals, zigzags, letters or other patterns. Build such a
 shape yourself as a list of (x, y) points and turn it into waypoints with
@@ -96,7 +96,7 @@ def _xy(name: str, p: Any) -> Point:
 
 
 class PathPlanner:
-    """Collision-free shortest paths in one world, with the roadmap built once and cached.
+    """Collision-free shortest paths; ``PathPlanner(state.world, clearance)`` is cached in the sandbox for the whole run (same arguments, same planner), so call it at every step instead of keeping it (memory holds JSON only).
 
     Every obstacle (and every forbidden region if ``avoid_forbidden``) is grown by ``clearance``,
     overlapping grown shapes are merged, and the walls are moved in by ``clearance``; paths keep

@@ -1,12 +1,11 @@
 """Safety shield: every velocity command is filtered before it reaches a robot, and may change.
 
-Speeds are clamped to ``max_speed`` (non-finite commands become 0) and velocity changes to
-``max_accel * dt``; near walls, obstacles, forbidden regions and other robots a barrier certificate
-slows or deflects the robot, and a last check shortens or cancels any step that would bring a robot's
-centre within radius + margin (0.02 m) of a wall, its disc within the margin of an obstacle or
-forbidden region, or two robots closer than ``world.min_separation``. So robots never collide or
-enter forbidden regions, but may move slower than asked, slide along a boundary or stop (deadlock
-is possible: re-plan if a robot makes no progress). Safety beats the acceleration limit.
+Speeds are clamped to ``max_speed`` and velocity changes to ``max_accel * dt``; a barrier
+certificate slows or deflects robots near walls, obstacles, forbidden regions and each other, so
+robots never collide, leave the arena or enter forbidden regions (centres stay
+``world.min_separation`` apart, discs 0.02 m from walls and obstacles), but may move slower than
+asked, slide along a boundary or stop (deadlock is possible: re-plan if a robot makes no progress).
+Safety beats the acceleration limit; non-finite commands become 0.
 """
 
 from __future__ import annotations

@@ -4,7 +4,9 @@ Every pipeline stage calls ``provider.complete(Request(stage, messages, json_sch
 ``Response`` (text, usage, latency, model). ``make_provider(spec)`` builds the provider of a model
 spec (``openai/gpt-4.1``, ``azure/<deployment>``, ``ollama/<m>``, ``vllm/<m>``, ``lmstudio/<m>``,
 ``llamacpp/<m>``, a bare name with a base URL, ``scripted/<reference.yaml>``,
-``replay/<session.jsonl>``); ``MeteredProvider`` adds budgets, metering and logging.
+``replay/<session.jsonl>``, ``manual`` (replies written by hand as files));
+``MeteredProvider`` adds budgets, metering and logging; ``estimate_cached_tokens`` estimates
+prompt-cache hits offline.
 """
 
 from __future__ import annotations
@@ -12,7 +14,9 @@ from __future__ import annotations
 from ..errors import BudgetExceeded, LLMConfigError, LLMError, ReplayMismatch, ScriptExhausted
 from .base import Message, Provider, Request, Response, Usage
 from .budget import Budget, MeteredProvider
+from .cache import estimate_cached_tokens, requests_from_session
 from .factory import make_provider
+from .manual import ManualInterrupted, ManualProvider, ManualTimeout
 from .models import ModelSpec, configured_model, parse_model_spec, resolve_api_key
 from .openai_compat import OpenAICompatProvider
 from .redact import redact
@@ -29,6 +33,9 @@ __all__ = [
     "BudgetExceeded",
     "LLMConfigError",
     "LLMError",
+    "ManualInterrupted",
+    "ManualProvider",
+    "ManualTimeout",
     "Message",
     "MeteredProvider",
     "ModelSpec",
@@ -48,6 +55,7 @@ __all__ = [
     "cost_usd",
     "count_message_tokens",
     "count_tokens",
+    "estimate_cached_tokens",
     "estimate_usage",
     "exchange_from_record",
     "exchange_record",
@@ -55,5 +63,6 @@ __all__ = [
     "make_provider",
     "parse_model_spec",
     "redact",
+    "requests_from_session",
     "resolve_api_key",
 ]

@@ -5,10 +5,12 @@ from __future__ import annotations
 import random
 import time
 from collections.abc import Callable, Mapping
+from pathlib import Path
 
 from ..errors import LLMConfigError
 from .base import Provider
-from .models import configured_model, parse_model_spec, resolve_api_key
+from .manual import ManualProvider
+from .models import MANUAL, configured_model, parse_model_spec, resolve_api_key
 from .openai_compat import OpenAICompatProvider
 from .replay import ReplayProvider
 from .retry import Backoff
@@ -30,12 +32,15 @@ def make_provider(
     sleep: Callable[[float], None] = time.sleep,
     rng: random.Random | None = None,
     env: Mapping[str, str] | None = None,
+    manual_dir: str | Path | None = None,
+    manual_timeout_s: float | None = None,
+    notify: Callable[[str], None] | None = None,
 ) -> Provider:
     """The provider for a model spec (see :mod:`lan2cb.llm.models` for the specs and presets).
 
     Args:
         model: ``"openai/gpt-4.1"``, ``"ollama/llama3.1"``, a bare name, ``"scripted/<yaml>"``,
-            ``"replay/<session.jsonl>"``; None: ``LAN2CB_MODEL``, else ``openai/gpt-4.1`` when
+            ``"replay/<session.jsonl>"``, ``"manual"``; None: ``LAN2CB_MODEL``, else ``openai/gpt-4.1`` when
             ``OPENAI_API_KEY`` is set.
         base_url: the server's base URL (overrides the preset; ``LAN2CB_BASE_URL`` when None).
         api_key_env: NAME of the environment variable holding the key (never the key itself).
@@ -47,14 +52,20 @@ def make_provider(
         sleep: waits between attempts, seconds (inject a recorder in tests).
         rng: random source of the backoff jitter.
         env: the environment; ``os.environ`` when None.
+        manual_dir: for ``"manual"``: the folder of the request and reply files (the CLI uses
+            ``<run folder>/manual``); ignored by the other specs.
+        manual_timeout_s: for ``"manual"``: longest wait for one reply, seconds (None: forever).
+        notify: for ``"manual"``: called with one line per request saying where it waits.
 
     Returns:
         An :class:`~lan2cb.llm.openai_compat.OpenAICompatProvider`, a
-        :class:`~lan2cb.llm.scripted.ScriptedProvider` or a
-        :class:`~lan2cb.llm.replay.ReplayProvider`.
+        :class:`~lan2cb.llm.scripted.ScriptedProvider`, a
+        :class:`~lan2cb.llm.replay.ReplayProvider` or a
+        :class:`~lan2cb.llm.manual.ManualProvider`.
 
     Raises:
-        LLMConfigError: no model configured, a bad spec, or a missing key/endpoint variable.
+        LLMConfigError: no model configured, a bad spec, a missing key/endpoint variable, or
+            ``"manual"`` without ``manual_dir``.
         ValidationError: a scripted/replay file is malformed.
 
     Example:
@@ -73,6 +84,13 @@ def make_provider(
         return ScriptedProvider(spec.name)
     if spec.provider == "replay":
         return ReplayProvider(spec.name)
+    if spec.provider == MANUAL:
+        if manual_dir is None:
+            raise LLMConfigError(
+                "--model manual needs a folder for its request and reply files: "
+                "use it with 'lan2cb run MISSION --model manual'"
+            )
+        return ManualProvider(manual_dir, timeout_s=manual_timeout_s, notify=notify)
     return OpenAICompatProvider(
         spec,
         api_key=resolve_api_key(spec, env),

@@ -15,6 +15,7 @@ llamacpp/<model>    http://localhost:8080/v1        none needed             no
 <model> alone       as openai/<model>
 scripted/<path>     a reference.yaml of scripted responses (no server)
 replay/<path>       a session.jsonl to replay (no server)
+manual              answered by hand: requests are files in the run folder's ``manual/``
 ==================  ==============================  ======================  ==========
 
 Defaults come from the environment: ``LAN2CB_MODEL`` (the spec), ``LAN2CB_BASE_URL`` (the base
@@ -77,6 +78,9 @@ PRESETS: Mapping[str, Preset] = MappingProxyType(
 OFFLINE_PROVIDERS: tuple[str, ...] = ("scripted", "replay")
 """Prefixes that need no server: ``scripted/<reference.yaml>``, ``replay/<session.jsonl>``."""
 
+MANUAL = "manual"
+"""The spec of the manual provider (no server: a person or another program writes the replies)."""
+
 _ENV_NAME = re.compile(r"^[A-Za-z_][A-Za-z0-9_]*$")
 
 
@@ -86,10 +90,10 @@ class ModelSpec:
 
     Attributes:
         provider: a :data:`PRESETS` key, ``"compat"`` (a bare name on a given base URL),
-            ``"scripted"`` or ``"replay"``.
+            ``"scripted"``, ``"replay"`` or ``"manual"``.
         name: the model (or Azure deployment) name sent to the server; a path for
-            scripted/replay.
-        base_url: the server's base URL (Azure: the endpoint), None for scripted/replay.
+            scripted/replay; ``"manual"`` for manual.
+        base_url: the server's base URL (Azure: the endpoint), None for scripted/replay/manual.
         key_env: the environment variable the key is read from (None: no key needed).
         structured: whether to request JSON-Schema structured output.
         api_version: Azure API version, None elsewhere.
@@ -110,11 +114,14 @@ class ModelSpec:
         """The model label used in logs and price look-ups: ``provider/name`` (bare for compat).
 
         Returns:
-            E.g. ``"openai/gpt-4.1"``, ``"ollama/llama3.1"``, or ``"qwen2.5"`` on a generic server.
+            E.g. ``"openai/gpt-4.1"``, ``"ollama/llama3.1"``, ``"manual"``, or ``"qwen2.5"`` on a
+            generic server.
 
         Example:
             provider.model == spec.label
         """
+        if self.provider == MANUAL:
+            return MANUAL
         return self.name if self.provider == "compat" else f"{self.provider}/{self.name}"
 
 
@@ -155,7 +162,7 @@ def parse_model_spec(
     Args:
         spec: ``"openai/gpt-4.1"``, ``"azure/<deployment>"``, ``"ollama/llama3.1"``,
             ``"vllm/<hf-repo/name>"``, ``"lmstudio/<m>"``, ``"llamacpp/<m>"``, a bare model name,
-            ``"scripted/<path>"`` or ``"replay/<path>"``.
+            ``"scripted/<path>"``, ``"replay/<path>"`` or ``"manual"``.
         base_url: overrides the preset's base URL; with a bare name it selects a generic
             OpenAI-compatible server; when None, ``LAN2CB_BASE_URL`` if set.
         api_key_env: the environment variable to read the key from (overrides the preset's).
@@ -176,6 +183,8 @@ def parse_model_spec(
     if not isinstance(spec, str) or not spec.strip():
         raise LLMConfigError("the model spec is empty: give e.g. --model openai/gpt-4.1")
     spec = spec.strip()
+    if spec.lower() == MANUAL:
+        return ModelSpec(MANUAL, MANUAL, None, None, False)
     if api_key_env is not None:
         check_env_name(api_key_env)
     base_url = base_url or env.get(BASE_URL_ENV) or None
@@ -218,7 +227,7 @@ def parse_model_spec(
     if sep:
         known = ", ".join(f"{p}/" for p in (*PRESETS, *OFFLINE_PROVIDERS))
         raise LLMConfigError(
-            f"unknown provider {prefix!r} in model spec {spec!r}: use one of {known}, "
+            f"unknown provider {prefix!r} in model spec {spec!r}: use one of {known} or {MANUAL}, "
             "or pass --base-url for any OpenAI-compatible server"
         )
     return parse_model_spec(

@@ -7,6 +7,7 @@
 free_providers: [ollama, vllm, lmstudio, llamacpp, scripted]
 models:
   gpt-4.1: {input: 2.00, cached_input: 0.50, output: 8.00}
+  manual: {input: 0.0, cached_input: 0.0, output: 0.0}   # answered by a person or a chat UI
   gpt-4.1-mini: {input: 0.40, cached_input: 0.10, output: 1.60}
   gpt-4.1-nano: {input: 0.10, cached_input: 0.025, output: 0.40}
   gpt-4o: {input: 2.50, cached_input: 1.25, output: 10.00}

@@ -103,15 +103,29 @@ def exchange_from_record(record: dict[str, Any]) -> tuple[Request, Response]:
     return request, response
 
 
-def _read_exchanges(path: Path) -> list[Response]:
+def read_exchanges(path: str | Path) -> list[tuple[Request, Response]]:
+    """The (request, response) pairs of the ``llm`` events of a session log, in order.
+
+    Args:
+        path: a ``session.jsonl`` (a torn last line, from a killed run, is skipped).
+
+    Returns:
+        The exchanges, in call order.
+
+    Raises:
+        ValidationError: the file cannot be read, or a line or an ``llm`` event is malformed.
+
+    Example:
+        requests = [q for q, _ in read_exchanges(run_dir / "session.jsonl")]
+    """
     file = str(path)
     try:
-        lines = path.read_text(encoding="utf-8").splitlines()
+        lines = Path(path).read_text(encoding="utf-8").splitlines()
     except OSError as exc:
         raise ValidationError(
             [Problem("", f"cannot read the session log: {exc.strerror}", file)]
         ) from None
-    out: list[Response] = []
+    out: list[tuple[Request, Response]] = []
     for n, line in enumerate(lines, start=1):
         if not line.strip():
             continue
@@ -124,7 +138,7 @@ def _read_exchanges(path: Path) -> list[Response]:
         if not isinstance(event, dict) or event.get("event") != LLM_EVENT:
             continue
         try:
-            out.append(exchange_from_record(event)[1])
+            out.append(exchange_from_record(event))
         except (KeyError, TypeError, ValueError, LLMError) as exc:
             raise ValidationError(
                 [Problem(f"line {n}", f"malformed 'llm' event ({type(exc).__name__}: {exc})", file)]
@@ -157,7 +171,7 @@ class ReplayProvider:
             provider = ReplayProvider(run_dir / "session.jsonl")
         """
         self.path = Path(path)
-        self._exchanges = _read_exchanges(self.path)
+        self._exchanges = [r for _, r in read_exchanges(self.path)]
         self.recorded_model = self._exchanges[0].model if self._exchanges else "none"
         self.model = f"replay/{self.recorded_model}"
         self.served = 0

@@ -4,6 +4,7 @@ dependencies of its atomic tasks, and build the behavior tree, validated against
 from __future__ import annotations
 
 import json
+import re
 from dataclasses import dataclass, field
 from typing import Any
 
@@ -11,7 +12,7 @@ from ..bt import Node, check_tree, parse_tree, render_text
 from ..errors import Problem, ValidationError
 from ..jsontext import extract_object
 from ..mission import Mission
-from ..prompts import describe_world, expert_template
+from ..prompts import describe_now, describe_world, expert_template
 from .dialogue import Dialogue
 
 
@@ -25,6 +26,50 @@ class Analysis:
     tree: Node
     standardised: bool = False
     history: list[dict[str, Any]] = field(default_factory=list)
+
+    @property
+    def assumptions(self) -> list[str]:
+        """The standardised mission's Assumptions (empty without the template)."""
+        return parse_assumptions(self.mission_text) if self.standardised else []
+
+
+_ASSUMPTIONS = re.compile(r"^\s*#*\s*\**assumptions\b", re.IGNORECASE)
+
+
+def parse_assumptions(text: str) -> list[str]:
+    """The items of the "Assumptions" section of a standardised mission, one string each (a
+    "none" item is dropped). The section runs from its heading (which may wrap over a few lines)
+    to the first line after its items that is neither a bullet, an indented continuation, nor
+    blank.
+
+    Args:
+        text: the standardised mission.
+
+    Returns:
+        The assumptions, in order.
+
+    Example:
+        parse_assumptions("Assumptions:\n- spacing: 1 m (line up)\n")  # -> ["spacing: 1 m (line up)"]
+    """
+    items: list[str] = []
+    heading: list[str] = []
+    inside = False
+    for line in text.splitlines():
+        if not inside:
+            inside = bool(_ASSUMPTIONS.match(line))
+            continue
+        stripped = line.strip()
+        if not stripped:
+            continue
+        if stripped[0] in "-*•":
+            items.append(stripped[1:].strip())
+        elif items and line[:1].isspace():
+            items[-1] += " " + stripped
+        elif items or len(heading) >= 3:
+            break
+        else:
+            heading.append(stripped)  # the heading may wrap over a few lines
+    return [i for i in items if i and i.rstrip(".").lower() != "none"]
 
 
 def parse_dependencies(text: str) -> dict[str, Any]:
@@ -128,12 +173,18 @@ class MissionAnalyst:
         tree = self.tree(text, deps)
         return Analysis(text, deps, tree, standardised=self.template)
 
-    def replan(self, analysis: Analysis, tree: Node, node: Node) -> Node:
-        """After the trigger of ``node`` fired: update the dependency analysis, build a new tree."""
+    def replan(
+        self, analysis: Analysis, tree: Node, node: Node, state: dict[str, Any] | None = None
+    ) -> Node:
+        """After the trigger of ``node`` fired (in ``state``): update the dependency analysis,
+        build a new tree."""
+        state = state or {}
         user = self.dialogue.prompts.render(
             "replan",
             task=f"{node.idx} ({node.task_name})",
             trigger=node.trigger_condition or "its trigger condition",
+            time=f"{float(state.get('time', 0.0)):.2f}",
+            now=describe_now(self.mission.world, state) if state else "(not known)",
             mission=analysis.mission_text,
             dependencies=json.dumps(analysis.dependencies),
             tree=render_text(tree, details=True),

@@ -14,9 +14,11 @@ from ..behaviors.knowledge import knowledge_base_compact
 from ..bt import Node, render_text
 from ..errors import Lan2cbError
 from ..llm import Message, Request
-from ..prompts import state_reference
+from ..prompts import describe_now, state_reference
 from ..runtime.plan import MISSION_UNIT, Unit, unit_id
 from ..sandbox import GateError, Sandbox
+from ..sandbox.dialect import allowed_python
+from ..world import World
 from .dialogue import Dialogue, RepairFailed
 
 _BLOCK = re.compile(r"```[ \t]*(?:python|py)?[ \t]*\r?\n(.*?)```", re.DOTALL | re.IGNORECASE)
@@ -24,8 +26,10 @@ _HEADER = re.compile(
     r"^\s*#\s*node\s+(\d+)\s+(execute|trigger|finished)\b", re.IGNORECASE | re.MULTILINE
 )
 _DEF = re.compile(r"^def\s+(execute|trigger|finished|mission_finished)\s*\(", re.MULTILINE)
-NODE_FIELDS = ("idx", "task_name", "action_type", "robot_ids", "object_ids", "region_ids", "points",
-               "constraints", "trigger_condition", "finish_condition", "hints")  # fmt: skip
+KIND_ORDER = ("execute", "trigger", "finished", "mission_finished")
+NODE_FIELDS = ("idx", "action_type", "robot_ids", "object_ids", "region_ids", "points")
+"""The fields of a node brief; its task name, constraints, trigger, finish condition and hints are
+in the tree the same prompt shows (with details), so they are not repeated."""
 
 
 @dataclass(frozen=True)
@@ -53,7 +57,7 @@ def code_blocks(text: str) -> list[Block]:
 
 
 def node_brief(node: Node) -> str:
-    """The fields of an action node the code needs, as one JSON line."""
+    """The ids and full point list of an action node (the tree shows the rest), as one JSON line."""
     data = node.to_data()
     return json.dumps(
         {k: data[k] for k in NODE_FIELDS if k in data and data[k] not in ("", [], None)}
@@ -68,29 +72,38 @@ class CodeGenerator:
         mission_text: the (standardised) mission text.
         world_text: the compact world description.
         sandbox: where units are gated, loaded and dry-run.
+        world: the scene (for the situation mid-mission); None leaves it out of prompts.
     """
 
     def __init__(
-        self, dialogue: Dialogue, mission_text: str, world_text: str, sandbox: Sandbox
+        self,
+        dialogue: Dialogue,
+        mission_text: str,
+        world_text: str,
+        sandbox: Sandbox,
+        world: World | None = None,
     ) -> None:
         self.dialogue = dialogue
         self.mission_text = mission_text
         self.world_text = world_text
         self.sandbox = sandbox
+        self.world = world
+        self.mission_written = False
+        # the stable part of every code prompt, byte-identical across the calls of a run (servers
+        # with prefix caching reuse it): contract, allowed Python, state reference, library
+        common = {"state_reference": state_reference(), "allowed_python": allowed_python()}
         self.system = dialogue.prompts.render(
-            "code_system",
-            state_reference=state_reference(),
-            knowledge_base=knowledge_base_compact(),
+            "code_system", knowledge_base=knowledge_base_compact(), **common
         )
-        self.system_conditions = dialogue.prompts.render(
-            "code_system", state_reference=state_reference(), knowledge_base=""
-        )
+        self.system_conditions = dialogue.prompts.render("code_system", knowledge_base="", **common)
 
     # -- checking ----------------------------------------------------------------------------
     def check(self, unit: Unit, state: dict[str, Any], robot_ids: list[int] | None) -> str:
         """Gate, load and dry-run ``unit``; the problem text, or "" when it is fine (left loaded)."""
         try:
-            self.sandbox.load(unit.unit_id, unit.kind, unit.source, robot_ids)
+            self.sandbox.load(
+                unit.unit_id, unit.kind, unit.source, robot_ids, memory_group=unit.memory_group
+            )
         except GateError as exc:
             return f"the code was rejected before running:\n{exc}"
         result = self.sandbox.dry_run(unit.unit_id, state)
@@ -100,20 +113,29 @@ class CodeGenerator:
         return ""
 
     # -- the mission unit ---------------------------------------------------------------------
-    def mission_unit(self, state: dict[str, Any]) -> Unit:
-        """The mission-finish unit, checked (generated once per mission)."""
+    def mission_unit(self, state: dict[str, Any], tree: Node) -> Unit:
+        """The mission-finish unit alone, checked: only when no action was ready at the start
+        (it is normally written in the first code call, with the first actions' units)."""
         user = self.dialogue.prompts.render(
-            "mission_code", world=self.world_text, mission=self.mission_text
+            "mission_code",
+            world=self.world_text,
+            mission=self.mission_text,
+            tree=render_text(tree, details=True),
         )
         units = self._generate(
             "mission_code", self.system_conditions, user, [(None, "mission_finished", None)], state
         )
+        self.mission_written = True
         return units[MISSION_UNIT]
 
     # -- action units -------------------------------------------------------------------------
     def units_for(self, tree: Node, nodes: list[Node], state: dict[str, Any]) -> list[Unit]:
-        """Execute, trigger (when the node has a trigger) and finished units for ``nodes``."""
+        """Execute, trigger (when the node has a trigger) and finished units for ``nodes``; in the
+        first call also the mission-finish unit (one call fewer per mission)."""
         wanted: list[tuple[int | None, str, list[int] | None]] = []
+        with_mission = not self.mission_written
+        if with_mission:
+            wanted.append((None, "mission_finished", None))
         for node in nodes:
             wanted.append((node.idx, "execute", list(node.robot_ids)))
             if node.trigger_condition:
@@ -125,11 +147,20 @@ class CodeGenerator:
             mission=self.mission_text,
             tree=render_text(tree, details=True),
             nodes=[node_brief(n) for n in nodes],
+            now=self.now(state),
+            mission_unit=with_mission,
         )
         units = self._generate(
             "code", self.system, user, wanted, state, meta={"nodes": [n.idx for n in nodes]}
         )
+        self.mission_written = True
         return list(units.values())
+
+    def now(self, state: dict[str, Any]) -> str:
+        """The situation for nodes that start mid-mission ("" at the start)."""
+        if self.world is None or float(state.get("time", 0.0)) <= 0.0:
+            return ""
+        return describe_now(self.world, state)
 
     def _repair_text(self, uid: str, source: str, error: str) -> str:
         node, _, kind = uid.partition(".")
@@ -154,12 +185,14 @@ class CodeGenerator:
         good: dict[str, Unit] = {}
         bad: dict[str, tuple[str, str]] = {}
         history = self.dialogue.messages(system, user)
-        single = wanted[0][0] if len({n for n, _, _ in wanted}) == 1 else None
+        nodes = {n for n, _, _ in wanted if n is not None}
+        single = next(iter(nodes)) if len(nodes) == 1 else None
         for attempt in range(self.dialogue.max_repairs + 1):
             request = Request(stage if attempt == 0 else f"repair_{stage}", tuple(history),
                               meta={**(meta or {}), "attempt": attempt})  # fmt: skip
             text = self.dialogue.llm.complete(request).text
-            for block in code_blocks(text):
+            # execute first: the trials of a node's conditions see what its execute stored
+            for block in sorted(code_blocks(text), key=lambda b: KIND_ORDER.index(b.kind)):
                 node = block.node if block.node is not None else single
                 if block.kind == "mission_finished":
                     node = None

@@ -9,7 +9,7 @@ from pathlib import Path
 from typing import Any
 
 from ..bench.oracle import judge_run, load_run
-from ..errors import BudgetExceeded, Lan2cbError
+from ..errors import BudgetExceeded, Interrupted, Lan2cbError
 from ..llm import (
     LLM_EVENT,
     Budget,
@@ -26,9 +26,7 @@ from ..runtime.executive import RunOutcome
 from ..runtime.plan import Plan
 from ..runtime.runfolder import Setup, SetupFailed, execute
 from ..runtime.session import SessionLog
-from ..runtime.snapshot import dynamic_state
 from ..sandbox import Sandbox
-from ..sim import Simulator
 from .analysis import MissionAnalyst
 from .codegen import CodeGenerator
 from .dialogue import Dialogue, PlannerStats
@@ -52,7 +50,8 @@ class PipelineOptions:
 
 
 def _setup(mission: Mission, provider: Provider, options: PipelineOptions, meter: UsageMeter,
-           stats: PlannerStats, seed: int | None) -> Callable[[SessionLog, Sandbox], Setup]:  # fmt: skip
+           stats: PlannerStats, seed: int | None,
+           found: list[str]) -> Callable[[SessionLog, Sandbox], Setup]:  # fmt: skip
     def factory(log: SessionLog, sandbox: Sandbox) -> Setup:
         llm = MeteredProvider(
             provider,
@@ -66,13 +65,15 @@ def _setup(mission: Mission, provider: Provider, options: PipelineOptions, meter
         try:
             analysis = analyst.analyse()
             log.write("analysis", mission_text=analysis.mission_text, dependencies=analysis.dependencies,
-                      standardised=analysis.standardised)  # fmt: skip
-            codegen = CodeGenerator(dialogue, analysis.mission_text, analyst.world_text, sandbox)
-            state = dynamic_state(Simulator(mission.world, seed=seed, record=False))
+                      standardised=analysis.standardised, assumptions=analysis.assumptions)  # fmt: skip
+            found.extend(analysis.assumptions)
+            codegen = CodeGenerator(dialogue, analysis.mission_text, analyst.world_text, sandbox,
+                                    world=mission.world)  # fmt: skip
             plan = Plan(analysis.tree)
-            plan.add(codegen.mission_unit(state))
         except BudgetExceeded as exc:
             raise SetupFailed("budget", str(exc)) from None
+        except Interrupted as exc:
+            raise SetupFailed("interrupted", str(exc)) from None
         except Lan2cbError as exc:
             raise SetupFailed("llm_error", str(exc)) from None
         keeper = FaithfulBookkeeper(dialogue) if options.faithful else None
@@ -124,12 +125,14 @@ def run_mission(
     opts = options or PipelineOptions()
     meter = UsageMeter()
     stats = PlannerStats()
+    assumptions: list[str] = []
 
     def finalize(outcome: RunOutcome | None, record: dict[str, Any]) -> None:
         record["model"] = provider.model
         record["template"] = opts.template
         record["faithful"] = opts.faithful
         record["llm"] = llm_summary(provider, meter, stats)
+        record["assumptions"] = list(assumptions)
         if oracle is not None:
             record["oracle"] = str(oracle)
         if oracle is not None and outcome is not None:
@@ -143,7 +146,8 @@ def run_mission(
     config = {"mode": "llm", "model": provider.model, "template": opts.template,
               "faithful": opts.faithful, "max_repairs": opts.max_repairs}  # fmt: skip
     return execute(
-        mission, _setup(mission, provider, opts, meter, stats, seed), out, seed=seed, gif=gif,
+        mission, _setup(mission, provider, opts, meter, stats, seed, assumptions), out, seed=seed,
+        gif=gif,
         max_time=max_time, on_tick=on_tick, config=config, finalize=finalize,
     )  # fmt: skip
 

@@ -17,4 +17,4 @@ class LLMReplanner:
         self.analysis = analysis
 
     def replan(self, tree: Node, node: Node, state: dict[str, Any]) -> Plan | None:
-        return Plan(self.analyst.replan(self.analysis, tree, node))
+        return Plan(self.analyst.replan(self.analysis, tree, node, state))

@@ -7,6 +7,7 @@ generated code really receives.
 from __future__ import annotations
 
 from collections import defaultdict
+from typing import Any
 
 from ..behaviors.knowledge import render_compact
 from ..world.model import Shaped, World
@@ -35,12 +36,14 @@ def describe_world(world: World) -> str:
     ]
     groups: dict[tuple, list[str]] = defaultdict(list)
     for r in world.robots:
-        key = (r.kind, r.max_speed, r.radius)
+        key = (r.kind, r.max_speed, r.radius, r.sensing_radius)
         groups[key].append(f"{r.id}@{_pt(r.position)}")
-    for (kind, speed, radius), items in groups.items():
+    for (kind, speed, radius, sensing), items in groups.items():
         lines.append(
-            f"robots ({kind}, max {_num(speed)} m/s, radius {_num(radius)} m): " + ", ".join(items)
+            f"robots ({kind}, max {_num(speed)} m/s, radius {_num(radius)} m, sensing radius "
+            f"{_num(sensing)} m): " + ", ".join(items)
         )
+    lines.append(_separation(world))
     objects: dict[tuple, list[str]] = defaultdict(list)
     for o in world.objects:
         objects[(o.kind, o.color)].append(f"{o.id}@{_pt(o.position)}")
@@ -50,9 +53,10 @@ def describe_world(world: World) -> str:
         if o.motion is not None:
             m = o.motion
             how = (
-                f"moves along {' '.join(_pt(p) for p in m.path)} at {_num(m.speed)} m/s"
+                f"moves along {' '.join(_pt(p) for p in m.path)} at {_num(m.speed)} m/s, "
+                + _path_end(m)
                 if m.path is not None
-                else f"moves with velocity {_pt(m.velocity)} m/s, bouncing"  # type: ignore[arg-type]
+                else f"moves with velocity {_pt(m.velocity)} m/s, bouncing off walls"  # type: ignore[arg-type]
             )
             lines.append(f"object {o.id} {how}")
     for r in world.regions:
@@ -64,11 +68,64 @@ def describe_world(world: World) -> str:
     return "\n".join(lines)
 
 
+def _separation(world: World) -> str:
+    """The robot-to-robot distance the safety shield keeps (``world.min_separation``)."""
+    radii = {r.radius for r in world.robots}
+    if not radii:
+        return "no robots"
+    if world.separation is not None or len(radii) == 1:
+        a = world.robots[0]
+        gap = f"{_num(world.min_separation(a, a))} m"
+    else:
+        gap = "the two radii + 0.05 m"
+    return f"min_separation {gap}: the safety shield keeps robot centres at least this far apart"
+
+
+def _path_end(motion: object) -> str:
+    if getattr(motion, "loop", False):
+        return "looping (back to the first point after the last)"
+    if getattr(motion, "at_end", "reverse") == "stop":
+        return "stopping for good at the last point"
+    return "turning back at each end (ping-pong)"
+
+
+def describe_now(world: World, state: dict[str, Any], *, coverage: bool = True) -> str:
+    """The situation mid-mission for prompts: the time, every robot's and moving object's
+    position and, where the mission measures coverage, each region's coverage so far.
+
+    Args:
+        world: the scene (which objects move).
+        state: the dynamic state (as the executive sends it to the sandbox).
+        coverage: include the coverage of regions.
+
+    Returns:
+        A few lines of text.
+
+    Example:
+        text = describe_now(world, executive.state())
+    """
+    lines = [f"time now: {_num(float(state.get('time', 0.0)))} s"]
+    robots = ", ".join(f"{r['id']}@{_pt(r['position'])}" for r in state.get("robots", ()))
+    lines.append(f"robot positions now: {robots}")
+    moving = {o.id for o in world.objects if o.kind != "static"}
+    objects = [f"{o['id']}@{_pt(o['position'])}" for o in state.get("objects", ())
+               if o["id"] in moving]  # fmt: skip
+    if objects:
+        lines.append("object positions now: " + ", ".join(objects))
+    cov = state.get("coverage") or {}
+    if coverage and cov:
+        lines.append("coverage so far: " + ", ".join(
+            f"region {k} {100 * float(v):.0f}%" for k, v in sorted(cov.items(), key=lambda kv: int(kv[0]))
+        ))  # fmt: skip
+    return "\n".join(lines)
+
+
 def state_reference() -> str:
     """The ``state`` object's API for code prompts, from the sandbox view classes' docstrings."""
     from ..sandbox.snapshot import StateView
     from ..sandbox.views import (
         ArenaView,
+        NodeView,
         ObjectView,
         ObstacleView,
         RegionView,
@@ -77,7 +134,7 @@ def state_reference() -> str:
     )
 
     parts = ["# The state argument (read-only; positions (x, y) in metres)"]
-    for cls in (StateView, RobotView, ObjectView, ShapeView, ArenaView):
+    for cls in (StateView, RobotView, NodeView, ObjectView, ShapeView, ArenaView):
         text = render_compact("state", cls.__name__, cls).replace("``", "")
         parts.append(
             text.replace("state.StateView", "state", 1).replace("  StateView.", "  state.")

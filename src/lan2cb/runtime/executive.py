@@ -29,7 +29,7 @@ from ..bt import (
     start,
     validate_tree,
 )
-from ..errors import BudgetExceeded, Lan2cbError
+from ..errors import BudgetExceeded, Interrupted, Lan2cbError
 from ..mission import Mission
 from ..sandbox import GateError, Sandbox
 from ..sandbox.results import CallResult
@@ -37,7 +37,7 @@ from ..sim import Simulator
 from ..viz.animation import StatusFrame
 from .plan import MISSION_UNIT, Plan, Unit, UnitKind, unit_id
 from .session import SessionLog
-from .snapshot import dynamic_state
+from .snapshot import NodeClock, dynamic_state
 
 SAFETY_REASONS = ("arena", "obstacle", "forbidden", "separation")
 """Shield interventions that are logged (speed and acceleration clamps are routine)."""
@@ -90,6 +90,7 @@ class RunOutcome:
     shield: dict[str, int]
     timeline: list[StatusFrame] = field(default_factory=list)
     deployed: dict[str, Unit] = field(default_factory=dict)
+    stop_message: str = ""
 
 
 @dataclass
@@ -98,6 +99,9 @@ class _Deployed:
     execute: str | None
     trigger: str | None
     finished: str | None
+    fresh: bool = True
+    """True until the node's first control step is over: its trigger and finished are first
+    called on its second step, once its execute's commands are the robots' commands."""
 
 
 def timeline_frame(tree: Node, t: float) -> StatusFrame:
@@ -174,11 +178,16 @@ class Executive:
         self.counts: Counter[str] = Counter()
         self.shield_counts: Counter[str] = Counter()
         self._shield_window: Counter[str] = Counter()
+        self.clock = NodeClock()
+        self._last_error = ""
+        self._node_rows: list[list[Any]] = []
 
     # -- deployment -------------------------------------------------------------------------
     def _load(self, unit: Unit, robot_ids: list[int] | None) -> str | None:
         try:
-            self.sandbox.load(unit.unit_id, unit.kind, unit.source, robot_ids)
+            self.sandbox.load(
+                unit.unit_id, unit.kind, unit.source, robot_ids, memory_group=unit.memory_group
+            )
         except GateError as exc:
             self.counts["gate_failures"] += 1
             self._event("gate_failure", unit=unit.unit_id, kind=unit.kind, problems=str(exc))
@@ -193,8 +202,14 @@ class Executive:
         if not fresh:
             return
         self.tree = start(self.tree, [n.idx for n in fresh])
-        state = dynamic_state(self.sim)
+        self._observe_tree()
+        state = self.state()
         by_id = {u.unit_id: u for u in self.units.units_for(self.tree, fresh, state)}
+        mission = by_id.pop(MISSION_UNIT, None)
+        if mission is not None and self.mission_unit is None:
+            # an LLM source writes the mission unit together with the first actions' units
+            self.mission_unit = mission
+            self._load(mission, None)
         for node in fresh:
             ids: dict[UnitKind, str | None] = {}
             for kind in ("execute", "trigger", "finished"):
@@ -214,8 +229,10 @@ class Executive:
         for uid in (deployed.execute, deployed.trigger, deployed.finished):
             if uid is not None:
                 self.sandbox.unload(uid)
+        positions = self.sim.robot_positions
+        index = {rid: i for i, rid in enumerate(self.sim.robot_ids)}
         for rid in deployed.node.robot_ids:
-            self.controller.set_command(rid, Hold())
+            self.controller.stop(rid, positions[index[rid]])
 
     def _sync_running(self) -> None:
         """Stop the deployed actions that the tree no longer has running."""
@@ -227,7 +244,16 @@ class Executive:
     def _event(self, event: str, **fields: Any) -> None:
         self.log.write(event, tick=self.sim.tick, t=round(self.sim.time, 6), **fields)
 
+    def _observe_tree(self) -> None:
+        self.clock.observe(self.tree, round(self.sim.time, 9))
+        self._node_rows = self.clock.rows(self.tree)
+
+    def state(self) -> dict[str, Any]:
+        """The dynamic state code units see now (robots, objects, coverage, tree nodes)."""
+        return dynamic_state(self.sim, self.controller, self._node_rows)
+
     def _tree_changed(self, why: str) -> None:
+        self._observe_tree()
         self.timeline.append(timeline_frame(self.tree, self.sim.time))
         self._event("tree", why=why, tree=self.tree.to_data(), text=render_text(self.tree))
 
@@ -259,6 +285,11 @@ class Executive:
                 self._load(self.mission_unit, None)
             self._tree_changed("initial")
             self._start_ready()
+            write_mission = getattr(self.units, "mission_unit", None)
+            if self.mission_unit is None and write_mission is not None:
+                # nothing was ready at the start: the mission unit is written on its own
+                self.mission_unit = write_mission(self.state(), self.tree)
+                self._load(self.mission_unit, None)
             while self.sim.time < limit - 1e-9:
                 outcome = self._tick()
                 if outcome is not None:
@@ -271,18 +302,26 @@ class Executive:
                         break
                 if self.on_tick is not None:
                     self.on_tick(self.sim.time)
+        except Interrupted as exc:
+            reason = "interrupted"
+            self._last_error = str(exc)
+            self._event("error", message=str(exc))
         except BudgetExceeded as exc:
             reason = "budget"
+            self._last_error = str(exc)
             self._event("error", message=str(exc))
         except Lan2cbError as exc:
             reason = "error"
+            self._last_error = str(exc)
             self._event("error", message=str(exc))
         finally:
             if self._own_sandbox:
                 self.sandbox.close()
         self._flush_shield()
         wall = time.perf_counter() - wall0
-        self._event("run_end", reason=reason, mission_finished=finished, wall_s=round(wall, 3))
+        message = self._stop_message(reason, limit)
+        self._event("run_end", reason=reason, mission_finished=finished, wall_s=round(wall, 3),
+                    message=message)  # fmt: skip
         return RunOutcome(
             mission_finished=finished,
             stop_reason=reason,
@@ -296,7 +335,19 @@ class Executive:
             shield=dict(self.shield_counts),
             timeline=self.timeline,
             deployed=dict(self.deployed),
+            stop_message=message,
         )
+
+    def _stop_message(self, reason: str, limit: float) -> str:
+        """Why the run ended, in one line."""
+        if reason == "mission_finished":
+            return "mission_finished returned True"
+        if reason == "tree_done":
+            return (f"every task of the behavior tree finished but mission_finished stayed False "
+                    f"for {self.done_grace_s:g} s")  # fmt: skip
+        if reason == "max_time":
+            return f"the time limit of {limit:g} s simulated was reached"
+        return self._last_error or reason
 
     def _tick(self) -> str | None:
         """One control step; returns a stop reason or None."""
@@ -304,15 +355,17 @@ class Executive:
         calls: list[str] = []
         owner: dict[str, int | None] = {}
         for idx, dep in self._running.items():
-            for uid in (dep.execute, dep.trigger, dep.finished) if evaluate else (dep.execute,):
+            both = evaluate and not dep.fresh
+            for uid in (dep.execute, dep.trigger, dep.finished) if both else (dep.execute,):
                 if uid is not None:
                     calls.append(uid)
                     owner[uid] = idx
+            dep.fresh = False
         mission_uid = MISSION_UNIT if self.mission_unit is not None and evaluate else None
         if mission_uid is not None and MISSION_UNIT in self.deployed:
             calls.append(mission_uid)
             owner[mission_uid] = None
-        state = dynamic_state(self.sim)
+        state = self.state()
         results = self.sandbox.tick(state, calls) if calls else {}
         for uid, res in results.items():
             if res.status == "error":
@@ -349,6 +402,13 @@ class Executive:
         ]
         changed = False
         for node in triggered:
+            current = self.tree.get(node.idx)
+            if current is None or current.status != "Running":
+                # an earlier replan of this step already stopped it (two triggers in one step)
+                self._event(
+                    "trigger", node=node.idx, task=node.task_name, outcome="already replanned"
+                )
+                continue
             self._event("trigger", node=node.idx, task=node.task_name)
             self._replan(node, state)
             changed = True

@@ -35,6 +35,11 @@ class Unit:
     node: int | None = None
 
     @property
+    def memory_group(self) -> str:
+        """The units that share this unit's ``memory``: all units of one node (``node3``)."""
+        return MISSION_UNIT if self.node is None else f"node{self.node}"
+
+    @property
     def filename(self) -> str:
         return f"{MISSION_UNIT}.py" if self.node is None else f"node{self.node}_{self.kind}.py"
 

@@ -66,6 +66,7 @@ def result_record(mission: Mission, outcome: RunOutcome, **extra: Any) -> dict[s
         "success": None,
         "mission_finished": outcome.mission_finished,
         "stop_reason": outcome.stop_reason,
+        "stop_message": outcome.stop_message,
         "sim_time_s": round(outcome.sim_time, 6),
         "ticks": outcome.ticks,
         "wall_s": round(outcome.wall_s, 3),
@@ -83,6 +84,8 @@ def result_record(mission: Mission, outcome: RunOutcome, **extra: Any) -> dict[s
         "shield": outcome.shield,
         "final_statuses": {str(n.idx): n.status for n in outcome.tree.iter_nodes()},
     }
+    if outcome.stop_reason in ("budget", "error", "interrupted"):
+        record["message"] = outcome.stop_message
     record.update(extra)
     return record
 

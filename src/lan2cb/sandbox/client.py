@@ -34,6 +34,7 @@ class _Record:
     source: str
     robots: frozenset[int]
     skip_gate: bool
+    group: str = ""
     memory: dict[str, Any] = field(default_factory=dict)
     disabled: bool = False
     commands: dict[int, tuple[Any, Command]] = field(default_factory=dict)
@@ -100,14 +101,20 @@ class Sandbox:
         return self._record(unit_id).disabled
 
     def load(self, unit_id: str, kind: str, source: str, robot_ids: list[int] | None = None, *,
+             memory_group: str | None = None,
              unsafe_skip_gate_for_tests: bool = False) -> None:  # fmt: skip
-        """Gate, send and compile one unit (replacing any unit with the same id, memory reset).
+        """Gate, send and compile one unit (replacing any unit with the same id).
+
+        Units of one memory group share one ``memory`` dict (a node's execute, trigger and
+        finished); a group's memory starts empty when its first unit is loaded and is dropped
+        when its last unit is unloaded. A unit alone in its group starts from empty memory.
 
         Args:
             unit_id: a name for the unit, unique in this sandbox.
             kind: "execute", "trigger", "finished" or "mission_finished".
             source: the unit's Python source.
             robot_ids: the robots an execute unit may command (required for execute).
+            memory_group: the units sharing this unit's memory (default: the unit alone).
             unsafe_skip_gate_for_tests: skip both gates (tests of the second line of defence
                 only; never with generated code).
 
@@ -134,7 +141,9 @@ class Sandbox:
                 self._fault(unit_id, kind, "gate", str(err), err.line, "", tick=self.ticks)
                 raise
         self._units.pop(unit_id, None)
-        record = _Record(kind, source, robots, unsafe_skip_gate_for_tests)
+        group = memory_group or unit_id
+        shared = next((r.memory for r in self._units.values() if r.group == group), {})
+        record = _Record(kind, source, robots, unsafe_skip_gate_for_tests, group, shared)
         reply = self._send_load(unit_id, record)
         if "error" in reply:
             err = _gate_error(reply["error"])
@@ -245,7 +254,9 @@ class Sandbox:
         reply = self._request({"op": "memory", "id": unit_id})
         if "ok" not in reply:
             raise SandboxError(f"cannot read the memory of {unit_id!r}: {reply!r:.200}")
-        record.memory = reply["ok"]
+        for other in self._units.values():
+            if other.group == record.group:
+                other.memory = reply["ok"]
         return json.loads(json.dumps(record.memory))
 
     def close(self) -> None:
@@ -265,7 +276,8 @@ class Sandbox:
 
     def _send_load(self, unit_id: str, record: _Record) -> dict[str, Any]:
         msg = {"op": "load", "id": unit_id, "kind": record.kind, "source": record.source,
-               "memory": record.memory, "skip_gate": record.skip_gate}  # fmt: skip
+               "memory": record.memory, "group": record.group,
+               "skip_gate": record.skip_gate}  # fmt: skip
         try:
             return self._request(msg)
         except WorkerStalled as stop:

@@ -18,6 +18,7 @@ import importlib
 import inspect
 from collections.abc import Callable
 from dataclasses import fields, is_dataclass
+from itertools import chain
 from typing import Any
 
 import numpy as np
@@ -31,6 +32,16 @@ from .views import ShapeView
 
 CACHED_CONSTRUCTORS: frozenset[str] = frozenset({"PathPlanner"})
 """Library classes whose instances are cached per arguments (a roadmap is built once per world)."""
+CACHED_COMMANDS: frozenset[str] = frozenset({"follow_path"})
+"""``lib.commands`` members whose results are reused for equal plain arguments (generated code
+rebuilds the same long path every step; validating hundreds of waypoints each time is costly)."""
+COMMAND_CACHE_SIZE = 64
+"""Most results a cached command keeps (the oldest is dropped first)."""
+COMMAND_CACHE_POINTS = 20_000
+"""Most waypoints the kept results of a cached command hold together (about 10 MB)."""
+COMMAND_CACHE_SEEN = 256
+"""How many argument keys (their hashes) a cached command remembers: a result is kept only when
+its arguments come back, so a path that changes every step never fills the cache."""
 
 
 class Namespace:
@@ -155,6 +166,107 @@ class LibClass(LibFunction):
                 self._cache.clear()
             self._cache[key] = sanitize(self._fn(*args, **kwargs))
         return self._cache[key]
+
+
+class LibCommand(LibFunction):
+    """A command constructor whose result is reused when called again with equal plain arguments.
+
+    Only arguments made of exactly-typed plain data take part: numbers, strings, None and bools
+    (compared with their type, so ``True`` never stands for ``1``), and sequences of points
+    (tuples or lists of ints, floats and None, e.g. ``[(x, y), ...]`` or ``[[x, y, max_speed]]``).
+    Ints and floats are the only types whose equal values are mixed up (``1`` and ``1.0``), and the
+    command converts both to the same float. Any other argument (a Waypoint, a dict, a view...)
+    goes the ordinary way, uncached; a call that fails is never cached. The reused result is the
+    same read-only proxy of the same frozen command, so its JSON is made once too
+    (:func:`lan2cb.sandbox.units._command_json`).
+
+    A result is kept from the second call with equal arguments on (a command built once is not
+    kept), at most :data:`COMMAND_CACHE_SIZE` of them holding :data:`COMMAND_CACHE_POINTS`
+    waypoints together, the oldest dropped first.
+
+    Args:
+        name: its name in messages, e.g. ``lib.commands.follow_path``.
+        fn: the trusted command function.
+
+    Example:
+        path = LibCommand("lib.commands.follow_path", follow_path); path(points) is path(points)
+    """
+
+    __slots__ = ("_cache",)
+
+    def __init__(self, name: str, fn: Callable[..., Any]) -> None:
+        super().__init__(name, fn)
+        object.__setattr__(self, "_cache", _ResultCache())
+
+    def __call__(self, *args: Any, **kwargs: Any) -> Any:
+        key = _command_key(args, kwargs)
+        if key is None:
+            return LibFunction.__call__(self, *args, **kwargs)
+        hit = self._cache.results.get(key)
+        if hit is not None:
+            return hit[0]
+        result = LibFunction.__call__(self, *args, **kwargs)
+        self._cache.add(key, result)
+        return result
+
+
+class _ResultCache:
+    """Results by key, oldest first, bounded in number and in waypoints held; a result is kept
+    only if its key's hash was seen before (hashes only: a collision merely keeps a result)."""
+
+    __slots__ = ("points", "results", "seen")
+
+    def __init__(self) -> None:
+        self.results: dict[Any, tuple[Any, int]] = {}
+        self.points = 0
+        self.seen: dict[int, None] = {}
+
+    def add(self, key: Any, result: Any) -> None:
+        seen, digest = self.seen, hash(key)
+        if digest not in seen:
+            if len(seen) >= COMMAND_CACHE_SEEN:
+                del seen[next(iter(seen))]
+            seen[digest] = None
+            return
+        parts = [*key[0], *(part for _name, part in key[1])]
+        size = sum(len(value) for _type, value in parts if type(value) is tuple)
+        if size > COMMAND_CACHE_POINTS:
+            return
+        results = self.results
+        while results and (len(results) >= COMMAND_CACHE_SIZE
+                           or self.points + size > COMMAND_CACHE_POINTS):  # fmt: skip
+            self.points -= results.pop(next(iter(results)))[1]
+        self.points += size  # counted first: an interruption never hides held points
+        results[key] = (result, size)
+
+
+_SCALARS = frozenset({bool, int, float, str, type(None)})
+_POINT_TYPES = frozenset({tuple, list})
+_COORDINATES = frozenset({int, float, type(None)})
+
+
+def _command_key(args: tuple[Any, ...], kwargs: dict[str, Any]) -> Any:
+    """A hashable key equal only for arguments that build the same command, or None."""
+    keys = tuple(map(_plain_key, args))
+    named = tuple((name, _plain_key(value)) for name, value in sorted(kwargs.items()))
+    if None in keys or any(key is None for _name, key in named):
+        return None
+    return keys, named
+
+
+def _plain_key(value: Any) -> Any:
+    """``(type, value)`` for a plain scalar, ``(type, points)`` for a sequence of points, else
+    None."""
+    t = type(value)
+    if t in _SCALARS:
+        return (t, value)
+    if (
+        (t is list or t is tuple)
+        and _POINT_TYPES.issuperset(map(type, value))
+        and _COORDINATES.issuperset(map(type, chain.from_iterable(value)))
+    ):
+        return (t, tuple(map(tuple, value)))
+    return None
 
 
 def _key(value: Any) -> Any:
@@ -406,6 +518,8 @@ def build_lib() -> tuple[Namespace, dict[str, str]]:
             full = f"{title}.{name}"
             if inspect.isclass(obj):
                 members[name] = LibClass(full, obj, cached=name in CACHED_CONSTRUCTORS)
+            elif callable(obj) and modname == "commands" and name in CACHED_COMMANDS:
+                members[name] = LibCommand(full, obj)
             elif callable(obj):
                 members[name] = LibFunction(full, obj)
             else:

@@ -5,6 +5,12 @@ wire JSON ``true``/``false``; an int, None or anything else is a fault. ``execut
 ``{robot_id: command}``: robot ids are ints (or strings holding ints, as JSON object keys are),
 only the unit's own robots, and every command validates against
 :data:`lan2cb.behaviors.commands.COMMAND_ADAPTER` with finite numbers.
+
+On the wire an execute result is ``[[robot_id, command], ...]`` where each command is its JSON text
+as a JSON string, so that the host can recognise a command unchanged since the unit's last call by
+exactly equal text, without parsing it again (generated code returns the same long path every
+step). Only text that was validated for the same unit and robot is recognised this way; any other
+text is parsed and validated in full.
 """
 
 from __future__ import annotations
@@ -16,7 +22,7 @@ from typing import Any, Literal, NamedTuple
 import pydantic
 
 from ..behaviors.commands import COMMAND_ADAPTER, FollowPath, GoTo, Hold, Velocity
-from .protocol import finite_json
+from .protocol import decode, finite_json
 
 Command = GoTo | FollowPath | Velocity | Hold
 _INT_KEY = re.compile(r"-?\d{1,18}")
@@ -129,13 +135,16 @@ def check_commands(
     allowed: frozenset[int],
     cache: dict[int, tuple[Any, Command]] | None = None,
 ) -> dict[int, Command]:
-    """Validate an execute result: ``[[robot_id, command data], ...]`` from the worker.
+    """Validate an execute result: ``[[robot_id, command], ...]`` from the worker.
 
     Args:
-        pairs: the decoded wire value (a list of [key, command dict] pairs).
+        pairs: the decoded wire value: [key, command] pairs, each command its JSON text (a str)
+            or, equally accepted, the decoded command dict.
         allowed: the robot ids this unit controls.
-        cache: per-unit {robot_id: (raw data, command)} of the previous call; a command equal to
-            the previous one is reused without validating it again (updated in place).
+        cache: per-unit {robot_id: (wire command, validated command)} of the unit's last
+            validated commands (updated in place): a command whose text is exactly the text last
+            validated for that robot (or, for a dict, equal to it) is the same command object,
+            without being parsed or validated again. Everything else is validated in full.
 
     Returns:
         {robot_id: validated command}.
@@ -145,7 +154,7 @@ def check_commands(
             that is not valid, NaN or infinite numbers).
 
     Example:
-        commands = check_commands([[0, {"type": "hold"}]], frozenset({0}))
+        commands = check_commands([[0, '{"type":"hold"}']], frozenset({0}))
     """
     if not isinstance(pairs, list):
         raise ResultError("execute must return a dict {robot_id: command}")
@@ -161,13 +170,20 @@ def check_commands(
             raise ResultError(f"robot {rid} got two commands")
         if cache is not None:
             hit = cache.get(rid)
-            if hit is not None and type(data) is dict and hit[0] == data:
+            if hit is not None and type(data) is type(hit[0]) and hit[0] == data:
                 out[rid] = hit[1]
                 continue
-        out[rid] = _command(rid, data)
+        out[rid] = _command(rid, _parse(rid, data) if type(data) is str else data)
         if cache is not None:
             cache[rid] = (data, out[rid])
     return out
+
+
+def _parse(rid: int, text: str) -> Any:
+    try:
+        return decode(text)
+    except (ValueError, RecursionError):
+        raise ResultError(f"the command for robot {rid} is not valid JSON: {text!r:.200}") from None
 
 
 def _robot_id(key: Any) -> int:

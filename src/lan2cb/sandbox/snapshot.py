@@ -13,7 +13,7 @@ import math
 from typing import Any
 
 from ..world.model import World
-from .views import ArenaView, ObjectView, ObstacleView, RegionView, RobotView, _Frozen
+from .views import ArenaView, NodeView, ObjectView, ObstacleView, RegionView, RobotView, _Frozen
 
 
 class Scene:
@@ -49,7 +49,8 @@ class Scene:
         self.obstacle_index = {o.id: o for o in self.obstacles}
         self.robots = {
             r.id: (r.kind, float(r.radius), float(r.max_speed), float(r.max_accel),
-                   float(r.max_turn_rate), float(r.sensing_radius), r.color)
+                   float(r.max_turn_rate), float(r.sensing_radius), r.color,
+                   (float(r.position[0]), float(r.position[1])))
             for r in world.robots
         }  # fmt: skip
         self.objects = {o.id: (o.kind, o.color, float(o.radius)) for o in world.objects}
@@ -68,19 +69,21 @@ class StateView(_Frozen):
         arena: the ArenaView.
         robot_ids: tuple of robot ids, in world order.
         world: the scene itself; pass it wherever the library asks for a ``world``.
+        root: the NodeView of the behavior tree's root (the whole mission).
+        nodes: tuple of NodeView, every node of the behavior tree, root first.
 
     Example:
         far = [r.id for r in state.robots if state.region(0).distance(r.position) > 1.0]
     """
 
-    __slots__ = ("_by_id", "_coverage", "_data", "_objects", "_objects_by_id", "_robots",
-                 "_scene")  # fmt: skip
+    __slots__ = ("_by_id", "_coverage", "_data", "_nodes", "_objects", "_objects_by_id",
+                 "_robots", "_scene")  # fmt: skip
 
     def __init__(self, scene: Scene, data: dict[str, Any]) -> None:
         put = object.__setattr__
         put(self, "_scene", scene)
         put(self, "_data", data)
-        for name in ("_robots", "_by_id", "_objects", "_objects_by_id", "_coverage"):
+        for name in ("_robots", "_by_id", "_objects", "_objects_by_id", "_coverage", "_nodes"):
             put(self, name, None)
 
     @property
@@ -121,12 +124,15 @@ class StateView(_Frozen):
             views = []
             for r in self._data.get("robots", ()):
                 rid = int(r["id"])
-                kind, radius, vmax, amax, turn, sense, color = static[rid]
+                kind, radius, vmax, amax, turn, sense, color, start = static[rid]
                 px, py = r["position"]
                 vx, vy = r.get("velocity") or (0.0, 0.0)
+                vx, vy = float(vx), float(vy)
                 heading = float(r.get("heading", 0.0))
-                views.append(RobotView(rid, kind, (float(px), float(py)), (float(vx), float(vy)),
-                                       heading, radius, vmax, amax, turn, sense, color))  # fmt: skip
+                done = r.get("done") is True
+                views.append(RobotView(rid, kind, (float(px), float(py)), (vx, vy), heading,
+                                       radius, vmax, amax, turn, sense, color,
+                                       math.hypot(vx, vy), start, done))  # fmt: skip
             object.__setattr__(self, "_robots", tuple(views))
         return self._robots  # type: ignore[return-value]
 
@@ -152,13 +158,7 @@ class StateView(_Frozen):
         return self._objects  # type: ignore[return-value]
 
     def robot(self, robot_id: int) -> RobotView:
-        """The robot with this id.
-
-        Args:
-            robot_id: the robot's id.
-
-        Returns:
-            Its RobotView (KeyError if there is none).
+        """The RobotView with this id (KeyError if there is none).
 
         Example:
             p = state.robot(0).position
@@ -171,13 +171,7 @@ class StateView(_Frozen):
             raise KeyError(f"no robot with id {robot_id!r:.40}") from None
 
     def object(self, object_id: int) -> ObjectView:
-        """The object with this id.
-
-        Args:
-            object_id: the object's id.
-
-        Returns:
-            Its ObjectView (KeyError if there is none).
+        """The ObjectView with this id (KeyError if there is none).
 
         Example:
             target = state.object(4).position
@@ -190,13 +184,7 @@ class StateView(_Frozen):
             raise KeyError(f"no object with id {object_id!r:.40}") from None
 
     def region(self, region_id: int) -> RegionView:
-        """The region with this id.
-
-        Args:
-            region_id: the region's id.
-
-        Returns:
-            Its RegionView (KeyError if there is none).
+        """The RegionView with this id (KeyError if there is none).
 
         Example:
             pen = state.region(0)
@@ -207,13 +195,7 @@ class StateView(_Frozen):
             raise KeyError(f"no region with id {region_id!r:.40}") from None
 
     def obstacle(self, obstacle_id: int) -> ObstacleView:
-        """The obstacle with this id.
-
-        Args:
-            obstacle_id: the obstacle's id.
-
-        Returns:
-            Its ObstacleView (KeyError if there is none).
+        """The ObstacleView with this id (KeyError if there is none).
 
         Example:
             rock = state.obstacle(0).circle
@@ -222,6 +204,40 @@ class StateView(_Frozen):
             return self._scene.obstacle_index[obstacle_id]
         except (KeyError, TypeError):
             raise KeyError(f"no obstacle with id {obstacle_id!r:.40}") from None
+
+    @property
+    def nodes(self) -> tuple[NodeView, ...]:
+        """Every node of the behavior tree at this tick, root first (empty outside a run)."""
+        if self._nodes is None:
+            views = []
+            for n in self._data.get("nodes", ()):
+                idx, name, node_type, status, started, finished, robots = n
+                views.append(NodeView(int(idx), str(name), str(node_type), str(status),
+                                      None if started is None else float(started),
+                                      None if finished is None else float(finished),
+                                      tuple(int(r) for r in robots)))  # fmt: skip
+            object.__setattr__(self, "_nodes", tuple(views))
+        return self._nodes  # type: ignore[return-value]
+
+    @property
+    def root(self) -> NodeView:
+        """The root of the behavior tree (the whole mission): its status is "Success" once every
+        task of the tree has finished."""
+        if not self.nodes:
+            raise KeyError("there is no behavior tree in this state")
+        return self.nodes[0]
+
+    def node(self, idx: int) -> NodeView:
+        """The NodeView of the behavior-tree node with this idx, as in the tree shown in the
+        prompt (KeyError if there is none).
+
+        Example:
+            done = state.node(3).status == "Success"
+        """
+        for view in self.nodes:
+            if view.idx == idx:
+                return view
+        raise KeyError(f"no node with idx {idx!r:.40} in the behavior tree")
 
     def coverage(self, region_id: int) -> float:
         """Fraction of a region covered (seen by some robot) so far.

@@ -3,9 +3,9 @@ errors into wire data. Runs only in the sandbox worker process."""
 
 from __future__ import annotations
 
-import copy
 import signal
 import time
+import weakref
 from types import FunctionType, TracebackType
 from typing import Any
 
@@ -14,7 +14,7 @@ from pydantic import BaseModel
 from .allowed import make_builtins
 from .gate import check_unit
 from .library import LibObject, Namespace, math_namespace
-from .protocol import encode_finite, encode_strict
+from .protocol import decode, encode_finite, encode_strict
 
 MAX_RESULT_CHARS = 1_000_000
 """Longest JSON text of one return value."""
@@ -88,6 +88,28 @@ class Timer:
         self.started = 0.0
 
 
+class Memory:
+    """The ``memory`` of a group of units (a node's execute, trigger and finished share one):
+    the live dict and the JSON of its last good state.
+
+    Args:
+        data: the memory to start from.
+
+    Example:
+        box = Memory({}); Unit("n1.execute", "execute", code, box, timer)
+    """
+
+    __slots__ = ("data", "saved")
+
+    def __init__(self, data: dict[str, Any]) -> None:
+        self.data = data
+        self.saved = encode_strict(data)
+
+    def restore(self) -> None:
+        """Back to the last good state (after a unit left it unserialisable)."""
+        self.data = decode(self.saved)
+
+
 class Unit:
     """One compiled unit: its function, kind and memory (inside the worker only).
 
@@ -95,24 +117,25 @@ class Unit:
         unit_id: the unit's id.
         kind: its kind.
         source: its source (gated again here unless ``skip_gate``).
-        memory: the memory to start from.
+        memory: its Memory (shared with the other units of its group).
         timer: the worker's budget timer (the ``def`` runs under it).
+        group: the memory group (default: the unit alone).
         skip_gate: compile without the gate (tests of the hardening only).
 
     Example:
         unit = Unit("t1", "trigger", code, {}, timer); reply = unit.call(state, lib, timer)
     """
 
-    __slots__ = ("fn", "id", "kind", "last_memory", "lines", "memory", "source_name")
+    __slots__ = ("fn", "group", "id", "kind", "lines", "memory", "source_name")
 
-    def __init__(self, unit_id: str, kind: str, source: str, memory: dict[str, Any],
-                 timer: Timer, skip_gate: bool = False) -> None:  # fmt: skip
+    def __init__(self, unit_id: str, kind: str, source: str, memory: Memory,
+                 timer: Timer, group: str = "", skip_gate: bool = False) -> None:  # fmt: skip
         self.id = unit_id
+        self.group = group or unit_id
         self.kind = kind
         self.lines = source.splitlines()
         self.source_name = f"<unit {unit_id}>"
         self.memory = memory
-        self.last_memory = encode_strict(memory)
         code = compile(source if skip_gate else check_unit(source, kind).tree,
                        self.source_name, "exec", dont_inherit=True)  # fmt: skip
         namespace: dict[str, Any] = {"__builtins__": make_builtins(), "math": math_namespace()}
@@ -128,16 +151,20 @@ class Unit:
             raise UnitFault("gate", f"the unit does not define '{kind}'")
         self.fn = fn
 
-    def call(self, state: Any, lib: Namespace, timer: Timer, dry: bool = False) -> bytes:
-        """Run the unit once; the JSON of ``{"ok": value}`` or of its error."""
-        outcome = self.run(state, lib, timer, dry)
+    def call(self, state: Any, lib: Namespace, timer: Timer,
+             memory: dict[str, Any] | None = None) -> bytes:  # fmt: skip
+        """Run the unit once; the JSON of ``{"ok": value}`` or of its error. ``memory`` replaces
+        the unit's own for a trial call (its real memory is then left alone)."""
+        outcome = self.run(state, lib, timer, memory)
         if isinstance(outcome, bytes):
             return outcome
         return encode_strict(outcome)
 
-    def run(self, state: Any, lib: Namespace, timer: Timer, dry: bool) -> bytes | dict[str, Any]:
+    def run(self, state: Any, lib: Namespace, timer: Timer,
+            scratch: dict[str, Any] | None = None) -> bytes | dict[str, Any]:  # fmt: skip
         """Run the unit once: the JSON of the success reply, or the error dict."""
-        memory = copy.deepcopy(self.memory) if dry else self.memory
+        dry = scratch is not None
+        memory = scratch if dry else self.memory.data
         try:
             timer.arm()
             try:
@@ -150,13 +177,15 @@ class Unit:
             result = self.wire_value(value)
             saved = check_memory(memory)
             if not dry:
-                self.last_memory = saved
+                self.memory.saved = saved
             return b'{"ok":' + result + b"}"
         except BudgetExceeded as exc:
             return self.error(exc, "Timeout",
                               f"still running after {timer.budget_s:g} s (the time budget of one "
                               "call); avoid endless loops and do less work per call")  # fmt: skip
         except UnitFault as exc:
+            if exc.kind == "bad_memory" and not dry:
+                self.memory.restore()
             return {"error": exc.kind, "message": str(exc)[:MAX_MESSAGE_CHARS], "line": None,
                     "traceback": ""}  # fmt: skip
         except MemoryError as exc:
@@ -242,16 +271,24 @@ def check_memory(memory: Any) -> bytes:
 
 
 def _command_json(key: Any, cmd: Any) -> bytes:
-    """JSON of one command: a lib.commands command, or a plain dict checked on the host."""
+    """Wire form of one command: its JSON text as a JSON string (a lib.commands command, or a
+    plain dict checked on the host).
+
+    The host recognises a command unchanged since the last step by exactly equal text, without
+    parsing it (:func:`.results.check_commands`); any other text is parsed and validated there.
+    The text of a long command object is kept per object (:func:`_model_json`): commands are
+    frozen, and ``lib.commands.follow_path`` hands back the same object for equal arguments
+    (:class:`.library.LibCommand`), so a long path returned again every step is serialised once.
+    """
     if isinstance(cmd, LibObject):
         obj = cmd._obj
         if isinstance(obj, BaseModel):
-            return type(obj).__pydantic_serializer__.to_json(obj)
+            return _model_json(obj)
         raise UnitFault("bad_return", f"the command for robot {key} is a "
                         f"{type(obj).__name__}, not a command (use lib.commands.*)")  # fmt: skip
     if isinstance(cmd, dict):
         try:
-            return encode_finite(cmd)
+            return _as_string(encode_finite(cmd))
         except ValueError as exc:
             reason = "contains NaN or infinity" if "Out of range" in str(exc) else _message(exc)
             raise UnitFault("bad_return", f"the command for robot {key} {reason}") from None
@@ -260,6 +297,36 @@ def _command_json(key: Any, cmd: Any) -> bytes:
                             f"({_message(exc)})") from None  # fmt: skip
     raise UnitFault("bad_return", f"the command for robot {key!r:.40} must come from "
                     f"lib.commands (go_to, follow_path, velocity, hold), got {_describe(cmd)}")  # fmt: skip
+
+
+_JSON_BY_OBJECT: dict[int, tuple[weakref.ref[BaseModel], bytes]] = {}
+"""{id(command): (weak reference to it, its wire form)} of the long commands alive; an entry is
+dropped when its command is freed, so an id is never mistaken for a later object's."""
+JSON_CACHE_MIN_CHARS = 256
+"""Shorter command texts (a go_to, a hold) are cheaper to make again than to keep."""
+
+
+def _model_json(obj: BaseModel) -> bytes:
+    """The wire form of a (frozen) command object, serialised once per long command."""
+    key = id(obj)
+    hit = _JSON_BY_OBJECT.get(key)
+    if hit is not None and hit[0]() is obj:
+        return hit[1]
+    text = _as_string(type(obj).__pydantic_serializer__.to_json(obj))
+    if len(text) >= JSON_CACHE_MIN_CHARS:
+        _JSON_BY_OBJECT[key] = (weakref.ref(obj, lambda ref: _forget_json(key, ref)), text)
+    return text
+
+
+def _forget_json(key: int, ref: weakref.ref[BaseModel]) -> None:
+    entry = _JSON_BY_OBJECT.get(key)
+    if entry is not None and entry[0] is ref:
+        del _JSON_BY_OBJECT[key]
+
+
+def _as_string(text: bytes) -> bytes:
+    """JSON text wrapped as a JSON string literal."""
+    return encode_strict(text.decode("utf-8"))
 
 
 def _describe(value: Any) -> str:

@@ -31,9 +31,15 @@ class RobotView(NamedTuple):
         max_turn_rate: turn-rate limit (unicycles), rad/s.
         sensing_radius: what it sees for coverage, metres.
         color: display colour or None.
+        speed: current speed, m/s (the length of velocity).
+        start: (x, y) where the robot stood when the run started, metres.
+        command_done: True when the robot's current command is complete: a go_to reached
+            within its tolerance, a follow_path at its last waypoint within its tolerance, a
+            hold; False while it is still driving, for a looping path and for velocity. The
+            current command is the one its execute returned at the previous control step.
 
     Example:
-        x, y = state.robot(2).position
+        arrived = all(state.robot(i).command_done for i in (0, 1, 2))
     """
 
     id: int
@@ -47,6 +53,9 @@ class RobotView(NamedTuple):
     max_turn_rate: float
     sensing_radius: float
     color: str | None
+    speed: float = 0.0
+    start: Point = (0.0, 0.0)
+    command_done: bool = False
 
 
 class ObjectView(NamedTuple):
@@ -70,6 +79,31 @@ class ObjectView(NamedTuple):
     position: Point
     velocity: Point
     radius: float
+
+
+class NodeView(NamedTuple):
+    """A node of the behavior tree at this tick (read-only).
+
+    Attributes:
+        idx: the node's idx in the tree.
+        task_name: its task name.
+        node_type: "Parallel", "Sequence" or "Action".
+        status: "Idle" (not started), "Running", "Success" or "Failure".
+        started_at: simulated time it started running, seconds (None: not yet).
+        finished_at: simulated time it finished (Success or Failure), seconds (None: not yet).
+        robot_ids: the robots of an action node (empty for composites).
+
+    Example:
+        held = state.node(3).finished_at is not None and state.time - state.node(3).finished_at >= 10
+    """
+
+    idx: int
+    task_name: str
+    node_type: str
+    status: str
+    started_at: float | None
+    finished_at: float | None
+    robot_ids: tuple[int, ...]
 
 
 class CircleView(NamedTuple):

@@ -30,7 +30,7 @@ from .harden import harden
 from .library import build_lib
 from .protocol import PROGRESS_SIZE, decode, encode, encode_strict
 from .snapshot import Scene, StateView
-from .units import MAX_MESSAGE_CHARS, BudgetExceeded, Timer, Unit, UnitFault
+from .units import MAX_MESSAGE_CHARS, BudgetExceeded, Memory, Timer, Unit, UnitFault
 
 with contextlib.suppress(ImportError, RuntimeError, OSError):
     # the seccomp binding must be imported (it runs ldconfig) before the worker is hardened
@@ -76,6 +76,8 @@ class Worker:
         self.lib, self.lib_errors = build_lib()
         self.timer = Timer(float(init.get("call_budget_s", 0.05)))
         self.units: dict[str, Unit] = {}
+        self.memories: dict[str, Memory] = {}
+        self.scratch: dict[str, dict[str, Any]] = {}
         _warm_up(self.scene)
 
     def handle(self, msg: dict[str, Any]) -> bytes:
@@ -85,25 +87,45 @@ class Worker:
         if op == "load":
             return self.load(msg)
         if op == "dry":
-            unit = self.units[msg["id"]]
-            state = StateView(self.scene, msg["state"])
-            self.progress.mark(0)
-            self.timer.begin_batch()
-            try:
-                text = unit.call(state, self.lib, self.timer, dry=True)
-            finally:
-                self.timer.end_batch()
-                self.progress.mark(-1)
-            return b'{"result":' + text + b"}\n"
+            return self.dry(msg)
         if op == "memory":
             unit = self.units[msg["id"]]
-            return b'{"ok":' + unit.last_memory + b"}\n"
+            return b'{"ok":' + unit.memory.saved + b"}\n"
         if op == "unload":
-            self.units.pop(msg["id"], None)
+            unit = self.units.pop(msg["id"], None)
+            if unit is not None:
+                self.forget(unit.group)
             return b'{"ok":true}\n'
         return encode({"error": {"error": "protocol", "message": f"unknown op {op!r}"}})
 
+    def forget(self, group: str) -> None:
+        """Drop a memory group once no unit uses it."""
+        if not any(u.group == group for u in self.units.values()):
+            self.memories.pop(group, None)
+            self.scratch.pop(group, None)
+
+    def dry(self, msg: dict[str, Any]) -> bytes:
+        """A trial call on a copy of the group's memory; the real memory never changes. An
+        execute trial starts from the real memory and leaves its copy for the condition trials of
+        its group until the next tick (a finished unit tried after its execute sees what execute
+        stored); a condition trial starts from that copy and keeps nothing."""
+        unit = self.units[msg["id"]]
+        state = StateView(self.scene, msg["state"])
+        base = None if unit.kind == "execute" else self.scratch.get(unit.group)
+        memory = decode(unit.memory.saved if base is None else encode_strict(base))
+        self.progress.mark(0)
+        self.timer.begin_batch()
+        try:
+            text = unit.call(state, self.lib, self.timer, memory=memory)
+        finally:
+            self.timer.end_batch()
+            self.progress.mark(-1)
+        if unit.kind == "execute" and text.startswith(b'{"ok":'):
+            self.scratch[unit.group] = memory
+        return b'{"result":' + text + b"}\n"
+
     def tick(self, msg: dict[str, Any]) -> bytes:
+        self.scratch.clear()
         state = StateView(self.scene, msg["state"])
         parts = []
         self.timer.begin_batch()
@@ -126,11 +148,17 @@ class Worker:
 
     def load(self, msg: dict[str, Any]) -> bytes:
         unit_id, kind = str(msg["id"]), str(msg["kind"])
-        self.units.pop(unit_id, None)
+        group = str(msg.get("group") or unit_id)
+        old = self.units.pop(unit_id, None)
+        if old is not None:
+            self.forget(old.group)
+        if group not in self.memories:
+            self.memories[group] = Memory(dict(msg.get("memory") or {}))
         self.progress.mark(0)
         try:
-            unit = Unit(unit_id, kind, str(msg["source"]), dict(msg.get("memory") or {}),
-                        self.timer, skip_gate=bool(msg.get("skip_gate", False)))  # fmt: skip
+            unit = Unit(unit_id, kind, str(msg["source"]), self.memories[group], self.timer,
+                        group=group, skip_gate=bool(msg.get("skip_gate", False)))  # fmt: skip
+            self.units[unit_id] = unit
         except GateError as exc:
             problems = [{"line": p.line, "reason": p.reason} for p in exc.problems]
             return encode({"error": {"error": "gate", "problems": problems}})
@@ -140,7 +168,8 @@ class Worker:
             return encode({"error": {"error": "load", "message": type(exc).__name__}})
         finally:
             self.progress.mark(-1)
-        self.units[unit_id] = unit
+            if unit_id not in self.units:
+                self.forget(group)
         return b'{"ok":true}\n'
 
 

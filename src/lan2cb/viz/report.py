@@ -280,6 +280,9 @@ def load_run(run_dir: Path) -> dict[str, Any]:
             "category": str(mission.get("category") or ""),
         },
         "analysis": str(analysis.get("mission_text") or ""),
+        "assumptions": [
+            str(a) for a in analysis.get("assumptions") or record.get("assumptions") or []
+        ],
         "metrics": _metrics_view(record, mission),
         "timeline": build_timeline(events, float(end)),
         "tree": tree_view(tree) if isinstance(tree, dict) else None,
