@@ -1,7 +1,10 @@
 """Commands: what execution code returns for each of its robots, ``{robot_id: command}``.
 
 The runtime's controller tracks a command until a new one arrives (returning the same command every
-step keeps its progress along a path); the safety shield may slow or stop any robot.
+step keeps its progress along a path; a different one restarts it); the safety shield may slow or
+stop any robot. A robot's ``command_done`` in the state tells when its command is complete. When a
+node finishes or its trigger fires, its robots stop: one whose go_to or path is complete settles on
+its final point, any other holds where it is, until another node drives it.
 """
 
 from __future__ import annotations
