@@ -25,6 +25,19 @@ BASE_WORLD: dict[str, Any] = {
 }
 
 
+SANDBOX_STATE: dict[str, Any] = {
+    "time": 1.0,
+    "robots": [
+        {"id": i, "position": [1.0 + i, 1.0], "velocity": [0, 0], "heading": 0} for i in range(3)
+    ],
+    "objects": [{"id": 0, "position": [5.0, 5.0], "velocity": [0, 0]}],
+    "coverage": {0: 0.5},
+}
+"""A dynamic state for BASE_WORLD, as the executive sends it to the sandbox."""
+HEALTHY_UNIT = "def execute(state, lib, memory):\n    return {0: lib.commands.go_to(state.region(0).centroid)}\n"
+"""An execute unit that always works (the control in attack tests)."""
+
+
 @pytest.fixture
 def world_data() -> dict[str, Any]:
     """A fresh, valid world as plain data (mutate it freely)."""

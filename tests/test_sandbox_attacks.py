@@ -11,22 +11,15 @@ from pathlib import Path
 from typing import NamedTuple
 
 import pytest
-from tests.conftest import BASE_WORLD
+from tests.conftest import BASE_WORLD, HEALTHY_UNIT, SANDBOX_STATE
 
 from lan2cb.behaviors.commands import GoTo
 from lan2cb.sandbox import CallResult, GateError, Sandbox
 from lan2cb.world import world_from_data
 
 SECRET = "lan2cb-test-secret-7f3a9c"
-STATE = {
-    "time": 1.0,
-    "robots": [
-        {"id": i, "position": [1.0 + i, 1.0], "velocity": [0, 0], "heading": 0} for i in range(3)
-    ],
-    "objects": [{"id": 0, "position": [5.0, 5.0], "velocity": [0, 0]}],
-    "coverage": {0: 0.5},
-}
-HEALTHY = "def execute(state, lib, memory):\n    return {0: lib.commands.go_to(state.region(0).centroid)}\n"
+STATE = SANDBOX_STATE
+HEALTHY = HEALTHY_UNIT
 
 
 class Case(NamedTuple):

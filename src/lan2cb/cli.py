@@ -28,6 +28,11 @@ app = typer.Typer(
 
 EXIT_OK, EXIT_FAILED, EXIT_BAD_INPUT, EXIT_INTERRUPTED = 0, 1, 2, 130
 
+MAX_WALL_HELP = (
+    "Stop a run after this many wall-clock seconds (stop reason max_wall; result.json and the "
+    "report are still written; default 600, 0 for no limit)."
+)
+
 
 def _err() -> Console:
     return Console(stderr=True, highlight=False, soft_wrap=True)
@@ -221,6 +226,15 @@ def run(
     condition_every: Annotated[
         int, typer.Option(help="Evaluate trigger and finish units every N ticks.")
     ] = 1,
+    max_wall: Annotated[
+        float | None,
+        typer.Option(
+            "--max-wall",
+            min=0,
+            metavar="SECONDS",
+            help=MAX_WALL_HELP + " With --model manual there is no limit unless this is given.",
+        ),
+    ] = None,
 ) -> None:
     """Run a mission: with an LLM, with its reference responses when no LLM is configured, or its
     hand-written plan; writes a run folder."""
@@ -241,9 +255,10 @@ def run(
             if not has_plan:
                 raise Lan2cbError(f"{mission}: --plan needs a plan/ folder next to mission.yaml")
             console.print(f"running the hand-written plan of {meta.id!r} (no LLM)", markup=False)
+            wall = _wall_limit(max_wall, manual=False)
             runner = lambda tick: run_plan_folder(  # noqa: E731
                 root, target, seed=seed, gif=gif, max_time=max_time,
-                condition_every=condition_every, on_tick=tick,
+                condition_every=condition_every, on_tick=tick, max_wall=wall,
             )  # fmt: skip
         else:
             if chosen is None:
@@ -272,9 +287,10 @@ def run(
                     )
             options = PipelineOptions(template=template, faithful=faithful, max_repairs=max_repairs,
                                       max_calls=max_calls, max_cost=max_cost)  # fmt: skip
+            wall = _wall_limit(max_wall, manual=provider.model == "manual")
             runner = lambda tick: run_mission(  # noqa: E731
                 meta, provider, target, options=options, oracle=oracle, seed=seed, gif=gif,
-                max_time=max_time, on_tick=tick,
+                max_time=max_time, max_wall=wall, on_tick=tick,
             )  # fmt: skip
         with _progress(console) as progress:
             task = progress.add_task("running", total=limit)
@@ -286,6 +302,15 @@ def run(
         raise typer.Exit(EXIT_INTERRUPTED)
     ok = record["success"] if record.get("success") is not None else record["mission_finished"]
     raise typer.Exit(EXIT_OK if ok else EXIT_FAILED)
+
+
+def _wall_limit(value: float | None, *, manual: bool) -> float | None:
+    """The executive's wall-clock limit from ``--max-wall`` (None: no limit)."""
+    from .runtime.executive import DEFAULT_MAX_WALL_S
+
+    if value is None:
+        return None if manual else DEFAULT_MAX_WALL_S
+    return None if value == 0 else float(value)
 
 
 def _load_mission_arg(path: Path, world: Path | None) -> tuple[Mission, Path | None]:
@@ -329,6 +354,10 @@ def bench(
     only: Annotated[
         str | None, typer.Option(help="Only missions whose id contains this text.")
     ] = None,
+    max_wall: Annotated[
+        float | None,
+        typer.Option("--max-wall", min=0, metavar="SECONDS", help=MAX_WALL_HELP + " Per run."),
+    ] = None,
 ) -> None:
     """Benchmark missions x runs x configurations; writes bench.json, bench.md and index.html."""
     from .bench.runner import Config, config_dicts, discover, execute_jobs, plan_jobs
@@ -352,7 +381,7 @@ def bench(
         configs = [
             Config(chosen, t, f, base_url) for t in choices[template] for f in choices[faithful]
         ]
-        job_list = plan_jobs(missions, configs, runs, out)
+        job_list = plan_jobs(missions, configs, runs, out, _wall_limit(max_wall, manual=False))
         label = chosen or "the reference responses (fixtures, not a model's score)"
         console.print(
             f"benchmark: {len(missions)} missions x {len(configs)} configurations x {runs} runs "
@@ -399,6 +428,23 @@ def _bench_index(out: Path, records: list[dict], title: str, table: str) -> None
     from .viz.index import write_index
 
     write_index(out, [Path(r["folder"]) for r in records if r.get("folder")], title, table)
+
+
+@app.command()
+def doctor() -> None:
+    """Show which sandbox protections this machine offers and which the worker has, one line
+    each (from a real worker's hardening report)."""
+    from .sandbox import SandboxError
+    from .sandbox.doctor import doctor_lines
+
+    try:
+        lines = doctor_lines()
+    except SandboxError as exc:
+        _err().print(f"error: the sandbox worker did not start: {exc}", markup=False)
+        raise typer.Exit(EXIT_FAILED) from None
+    console = _out()
+    for line in lines:
+        console.print(line, markup=False)
 
 
 @app.command()

@@ -118,12 +118,18 @@ class PathPlanner:
     """
 
     def __init__(self, world: World, clearance: float = 0.2, avoid_forbidden: bool = True) -> None:
+        # a planner never changes once built (queries only read its roadmap), so the sandbox
+        # shares one planner between all units
         self._vg = VisibilityGraph(world, clearance, avoid_forbidden)
-        self.clearance = self._vg.clearance
+
+    @property
+    def clearance(self) -> float:
+        """The clearance kept from obstacles, forbidden regions and walls, metres."""
+        return self._vg.clearance
 
     @property
     def graph(self) -> nx.Graph:
-        """The cached visibility graph (nodes: ints; read it, do not modify it)."""
+        """The visibility graph of the roadmap (nodes: ints; frozen: it cannot be modified)."""
         return self._vg.graph
 
     def path(

@@ -11,10 +11,16 @@ Grown shapes are polygons: a circle of radius r becomes a 16-gon whose edges are
 the centre (its corners reach (r + clearance) / cos(pi / 16), about 2 % further); a polygon is
 buffered by clearance / cos(pi / 16) with rounded corners of 4 segments per quarter turn, so every
 point of the grown boundary is at least ``clearance`` from the true shape.
+
+A built graph never changes: a query searches the roadmap plus its start and goal without adding
+them to the graph (:meth:`VisibilityGraph.shortest`), so planners can be shared, queried from
+several places and interrupted at any point (an exception raised asynchronously, such as the
+sandbox's time budget) without leaving anything behind.
 """
 
 from __future__ import annotations
 
+import heapq
 import math
 from collections.abc import Sequence
 from numbers import Real
@@ -36,7 +42,6 @@ QUAD_SEGS = 4
 _INFLATE = 1.0 / math.cos(math.pi / (4 * QUAD_SEGS))
 _EPS = 1e-6  # metres: extra growth so the grown boundary never touches the true buffer
 _SNAP = 1e-6  # metres: snapped points land this far inside free space
-_START, _GOAL = -1, -2
 
 
 def as_point(name: str, p: Sequence[float]) -> Point:
@@ -66,6 +71,9 @@ def _grow(shape: Shaped, clearance: float) -> BaseGeometry:
 class VisibilityGraph:
     """Reduced visibility graph of a world's free space, built once, queried many times.
 
+    Nothing in it changes after it is built: the node arrays are read-only, the tables are
+    tuples and ``graph`` is a frozen networkx graph.
+
     Args:
         world: the scene; its arena, obstacles and (if ``avoid_forbidden``) forbidden regions.
         clearance: distance to keep from obstacles, forbidden regions and walls, metres (>= 0).
@@ -85,7 +93,7 @@ class VisibilityGraph:
                 (f"forbidden region {r.id}" + (f" ({r.name!r})" if r.name else ""), r)
                 for r in world.forbidden_regions
             ]
-        self.blockers = blockers
+        self.blockers: tuple[tuple[str, Shaped], ...] = tuple(blockers)
         a, c = world.arena, self.clearance
         if a.xmax - a.xmin > 2 * c and a.ymax - a.ymin > 2 * c:
             inner: BaseGeometry = shapely.box(a.xmin + c, a.ymin + c, a.xmax - c, a.ymax - c)
@@ -99,8 +107,19 @@ class VisibilityGraph:
         scale = max(1.0, abs(a.xmin), abs(a.xmax), abs(a.ymin), abs(a.ymax))
         self._tol = 1e-12 * scale * scale
         self._nodes, self._prev, self._next = self._corners(free)
-        self._pos = [(float(x), float(y)) for x, y in self._nodes]
-        self.graph = self._build()
+        for array in (self._nodes, self._prev, self._next):
+            array.flags.writeable = False
+        self._pos: tuple[Point, ...] = tuple((float(x), float(y)) for x, y in self._nodes)
+        edges = self._edges()
+        neighbours: list[list[tuple[int, float]]] = [[] for _ in self._pos]
+        for u, v, w in edges:
+            neighbours[u].append((v, w))
+            neighbours[v].append((u, w))
+        self._adj: tuple[tuple[tuple[int, float], ...], ...] = tuple(map(tuple, neighbours))
+        graph = nx.Graph()
+        graph.add_nodes_from(range(len(self._pos)))
+        graph.add_weighted_edges_from(edges)
+        self.graph: nx.Graph = nx.freeze(graph)
 
     def _corners(self, free: BaseGeometry) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """Reflex corners of free space (convex corners of grown obstacles) and their neighbours."""
@@ -136,12 +155,10 @@ class VisibilityGraph:
 
         return self._sign(cross(a)) * self._sign(cross(b)) >= 0
 
-    def _build(self) -> nx.Graph:
-        graph = nx.Graph()
-        n = len(self._nodes)
-        graph.add_nodes_from(range(n))
-        if n < 2:
-            return graph
+    def _edges(self) -> list[tuple[int, int, float]]:
+        """The roadmap's edges (i, j, length): free segments tangent at both corners."""
+        if len(self._nodes) < 2:
+            return []
         tangent = self._tangent(self._nodes)
         cand = np.triu(tangent & tangent.T, k=1)
         i, j = np.nonzero(cand)
@@ -149,8 +166,7 @@ class VisibilityGraph:
         ok = shapely.covers(self.free, lines)
         i, j = i[ok], j[ok]
         length = np.hypot(*(self._nodes[i] - self._nodes[j]).T)
-        graph.add_weighted_edges_from(zip(i.tolist(), j.tolist(), length.tolist(), strict=True))
-        return graph
+        return list(zip(i.tolist(), j.tolist(), length.tolist(), strict=True))
 
     def is_free(self, point: Point) -> bool:
         """True if ``point`` keeps the clearance from every blocker and wall."""
@@ -221,38 +237,70 @@ class VisibilityGraph:
 
         Both points must be free (see ``free_start``, ``free_goal``). Returns the points
         after ``start``, the last one being ``goal``. Raises NoPathError if none exists.
+
+        The search (A* with the straight-line distance to the goal) runs on the roadmap plus the
+        segments from ``start`` and to ``goal``, kept in local tables: the graph is only read.
         """
         if start == goal or self.segment_is_free(start, goal):
             return [goal]
         s_nodes, s_dist = self._visible(start)
         g_nodes, g_dist = self._visible(goal)
-        pos = {_START: start, _GOAL: goal}
-
-        def where(u: int) -> Point:
-            return pos[u] if u < 0 else self._pos[u]
-
-        def heuristic(u: int, v: int) -> float:
-            (x1, y1), (x2, y2) = where(u), where(v)
-            return math.hypot(x1 - x2, y1 - y2)
-
-        graph = self.graph
-        graph.add_weighted_edges_from(
-            (_START, u, d) for u, d in zip(s_nodes.tolist(), s_dist.tolist(), strict=True)
-        )
-        graph.add_weighted_edges_from(
-            (_GOAL, u, d) for u, d in zip(g_nodes.tolist(), g_dist.tolist(), strict=True)
-        )
-        try:
-            if _START not in graph or _GOAL not in graph:
-                raise nx.NetworkXNoPath
-            route = nx.astar_path(graph, _START, _GOAL, heuristic=heuristic, weight="weight")
-        except nx.NetworkXNoPath:
+        route = None
+        if len(s_nodes) and len(g_nodes):
+            to_goal = dict(zip(g_nodes.tolist(), g_dist.tolist(), strict=True))
+            route = self._search(goal, s_nodes.tolist(), s_dist.tolist(), to_goal)
+        if route is None:
             raise NoPathError(
                 f"no collision-free path from {_fmt(start)} to {_fmt(goal)}: obstacles, forbidden "
                 f"regions and walls (clearance {self.clearance} m) separate them"
-            ) from None
-        finally:
-            for temp in (_START, _GOAL):
-                if temp in graph:
-                    graph.remove_node(temp)
-        return [self._pos[u] for u in route[1:-1]] + [goal]
+            )
+        pos = self._pos
+        return [pos[u] for u in route] + [goal]
+
+    def _search(
+        self, goal: Point, first: list[int], first_cost: list[float], to_goal: dict[int, float]
+    ) -> list[int] | None:
+        """Corner indices of the shortest route start -> ``first[k]`` -> ... -> goal, or None.
+
+        Args:
+            goal: the goal point (for the heuristic).
+            first: corners visible from the start; ``first_cost`` their distances.
+            to_goal: {corner visible from the goal: its distance to the goal}.
+        """
+        gx, gy = goal
+        h = np.hypot(self._nodes[:, 0] - gx, self._nodes[:, 1] - gy).tolist()
+        adj = self._adj
+        cost: dict[int, float] = {}
+        parent: dict[int, int] = {}
+        for u, d in zip(first, first_cost, strict=True):
+            if d < cost.get(u, math.inf):
+                cost[u] = d
+                parent[u] = -1
+        heap = [(d + h[u], d, u) for u, d in cost.items()]
+        heapq.heapify(heap)
+        done: set[int] = set()
+        best, last = math.inf, -1  # cost of the best route to the goal found, its last corner
+        pop, push = heapq.heappop, heapq.heappush
+        while heap:
+            f, g, u = pop(heap)
+            if f >= best:  # no open route can beat the best one (h never overestimates)
+                break
+            if u in done:
+                continue
+            done.add(u)
+            d = to_goal.get(u)
+            if d is not None and g + d < best:
+                best, last = g + d, u
+            for v, w in adj[u]:
+                c = g + w
+                if c < cost.get(v, math.inf) and v not in done:
+                    cost[v] = c
+                    parent[v] = u
+                    push(heap, (c + h[v], c, v))
+        if last < 0:
+            return None
+        route = [last]
+        while parent[route[-1]] >= 0:
+            route.append(parent[route[-1]])
+        route.reverse()
+        return route

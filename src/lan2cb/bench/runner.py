@@ -40,6 +40,8 @@ class Job:
     config: Config
     run: int
     out: Path
+    max_wall: float | None = None
+    """Wall-clock limit of the run's executive, seconds (None: no limit)."""
 
 
 def discover(dataset: Path) -> list[Path]:
@@ -54,10 +56,12 @@ def discover(dataset: Path) -> list[Path]:
     return missions
 
 
-def plan_jobs(missions: list[Path], configs: list[Config], runs: int, out: Path) -> list[Job]:
-    """Every (mission, configuration, run) with its run folder ``out/<config>/<mission>/run<k>``."""
+def plan_jobs(missions: list[Path], configs: list[Config], runs: int, out: Path,
+              max_wall: float | None = None) -> list[Job]:  # fmt: skip
+    """Every (mission, configuration, run) with its run folder ``out/<config>/<mission>/run<k>``
+    (``max_wall``: each run's wall-clock limit, seconds)."""
     return [
-        Job(m, c, k, out / c.name / m.name / f"run{k}")
+        Job(m, c, k, out / c.name / m.name / f"run{k}", max_wall)
         for c in configs
         for m in missions
         for k in range(1, runs + 1)
@@ -92,6 +96,7 @@ def run_job(job: Job) -> dict[str, Any]:
         options=PipelineOptions(template=job.config.template, faithful=job.config.faithful),
         oracle=oracle if oracle.is_file() else None,
         gif=True,
+        max_wall=job.max_wall,
     )
     return summary(job)
 

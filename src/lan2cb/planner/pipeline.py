@@ -119,9 +119,11 @@ def run_mission(
     seed: int | None = None,
     gif: bool = True,
     max_time: float | None = None,
+    max_wall: float | None = None,
     on_tick: Callable[[float], None] | None = None,
 ) -> tuple[RunOutcome | None, dict[str, Any]]:
-    """Run ``mission`` with the LLM pipeline into the run folder ``out``."""
+    """Run ``mission`` with the LLM pipeline into the run folder ``out`` (``max_wall``: the
+    executive's wall-clock limit, seconds; see :func:`..runtime.runfolder.execute`)."""
     opts = options or PipelineOptions()
     meter = UsageMeter()
     stats = PlannerStats()
@@ -147,8 +149,8 @@ def run_mission(
               "faithful": opts.faithful, "max_repairs": opts.max_repairs}  # fmt: skip
     return execute(
         mission, _setup(mission, provider, opts, meter, stats, seed, assumptions), out, seed=seed,
-        gif=gif,
-        max_time=max_time, on_tick=on_tick, config=config, finalize=finalize,
+        gif=gif, max_time=max_time, max_wall=max_wall, on_tick=on_tick, config=config,
+        finalize=finalize,
     )  # fmt: skip
 
 
@@ -158,6 +160,7 @@ def replay_llm_run(
     """Re-run a recorded LLM run with the same options, its LLM answers served from its own
     session log (no LLM is called), into ``out``."""
     from ..llm import ReplayProvider
+    from ..runtime.runfolder import replay_max_time
     from ..runtime.session import read_session
 
     events = list(read_session(run_dir / "session.jsonl"))
@@ -181,5 +184,5 @@ def replay_llm_run(
         oracle = Path(oracle_path) if oracle_path and Path(oracle_path).is_file() else None
     return run_mission(
         mission, ReplayProvider(run_dir / "session.jsonl"), out, options=options, oracle=oracle,
-        seed=start.get("seed", config.get("seed")), gif=gif, max_time=config.get("max_time"),
+        seed=start.get("seed", config.get("seed")), gif=gif, max_time=replay_max_time(events),
     )  # fmt: skip

@@ -83,6 +83,8 @@ def result_record(mission: Mission, outcome: RunOutcome, **extra: Any) -> dict[s
         "replans": outcome.replans,
         "shield": outcome.shield,
         "final_statuses": {str(n.idx): n.status for n in outcome.tree.iter_nodes()},
+        "unit_times": dict(outcome.unit_times),
+        "sandbox": dict(outcome.sandbox),
     }
     if outcome.stop_reason in ("budget", "error", "interrupted"):
         record["message"] = outcome.stop_message
@@ -154,14 +156,16 @@ def execute(
     gif: bool = True,
     condition_every: int = 1,
     max_time: float | None = None,
+    max_wall: float | None = None,
     on_tick: Callable[[float], None] | None = None,
     config: dict[str, Any] | None = None,
     finalize: Callable[[RunOutcome | None, dict[str, Any]], None] | None = None,
 ) -> tuple[RunOutcome | None, dict[str, Any]]:
     """Run a mission into the run folder ``out``; returns the outcome (None if setup failed) and
     the result record. The session log is written as the run goes, so a killed run leaves it
-    readable. ``finalize`` may add to the record (LLM usage, the oracle's verdict) before it is
-    written."""
+    readable. ``max_wall`` bounds the executive's run in wall-clock seconds (stop reason
+    "max_wall"; the planning before it is not counted). ``finalize`` may add to the record (LLM
+    usage, the oracle's verdict) before it is written."""
     files = RunFiles(out)
     out.mkdir(parents=True, exist_ok=True)
     files.session.unlink(missing_ok=True)
@@ -178,6 +182,7 @@ def execute(
             seed=seed,
             condition_every=condition_every,
             max_time=max_time,
+            max_wall=max_wall,
             **(config or {}),
         )
         try:
@@ -188,13 +193,14 @@ def execute(
         except SetupFailed as exc:
             log.write("error", message=str(exc), reason=exc.reason)
             record = failed_record(mission, exc.reason, str(exc))
+            record["sandbox"] = dict(sandbox.hardening)
         else:
             executive = Executive(
                 mission, ready.plan, log, units=ready.units, replanner=ready.replanner, seed=seed,
                 condition_every=condition_every, on_tick=on_tick, sandbox=sandbox,
                 select_ready=ready.select_ready, apply_finish=ready.apply_finish,
             )  # fmt: skip
-            outcome = executive.run(max_time=max_time)
+            outcome = executive.run(max_time=max_time, max_wall=max_wall)
             final = Plan(outcome.tree, {u.unit_id: u for u in outcome.deployed.values()})
             final.save(files.plan)
             traj = executive.sim.trajectory
@@ -330,9 +336,20 @@ def replay(
     outcome, record = execute(
         mission, Setup(plan, units=units, replanner=RecordedReplanner(events)), target,
         seed=start.get("seed"), gif=gif, condition_every=config.get("condition_every", 1),
-        max_time=config.get("max_time"), config={"mode": "plan"},
+        max_time=replay_max_time(events), config={"mode": "plan"},
     )  # fmt: skip
     return _compare(files, target, outcome, record)
+
+
+def replay_max_time(events: list[dict[str, Any]]) -> float | None:
+    """The simulated-time limit a replay of a recorded run uses: the recorded one, or, for a run
+    stopped by its wall-clock limit (which does not reproduce), the simulated time it stopped at,
+    so the replay stops at the same tick."""
+    config = next((e for e in events if e["event"] == "config"), {})
+    end = next((e for e in reversed(events) if e["event"] == "run_end"), None)
+    if end is not None and end.get("reason") == "max_wall" and end.get("t") is not None:
+        return float(end["t"])
+    return config.get("max_time")
 
 
 def _compare(

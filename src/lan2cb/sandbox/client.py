@@ -2,21 +2,37 @@
 
 Generated code never runs in this process: it is gated here (:func:`.gate.check_unit`), then sent
 as text to the hardened worker, which gates it again, compiles and runs it. Results come back as
-JSON and are checked here (:mod:`.results`). A unit that fails in any way is disabled and recorded
-as a :class:`.results.Fault`; later calls answer "disabled" without running it.
+JSON and are checked here (:mod:`.results`): the host trusts nothing the worker sends. A unit that
+fails in any way is disabled and recorded as a :class:`.results.Fault`; later calls answer
+"disabled" without running it.
 
-Time limits: each call has a soft budget inside the worker (``call_budget_s``, interrupts Python
-loops). The host's hard deadline (``tick_deadline_s``) bounds how long one call, or any single step
-of the worker, may go on without progress: past it the worker is killed and a new one started. The
-unit that was running is disabled (a "Timeout"); the other units are reloaded with the memory of
-their last :meth:`Sandbox.memory` fetch (or empty memory: memory changed since is lost) and the
-rest of the tick is run again.
+Time limits, all enforced from the host's own clock:
+
+- each call has a soft budget inside the worker (``call_budget_s``, interrupts Python loops);
+- the calls of one tick share a wall budget (``tick_budget_s``): call ``i`` of ``n`` may run its
+  fair share ``tick_budget_s / n``, or what earlier calls left of the budget if that is more (never
+  more than ``call_budget_s``); a call stopped for lack of it fails with error "budget". A unit
+  whose calls take more than their share :data:`BUDGET_STRIKES` ticks in a row, or more than
+  ``tick_budget_s *`` :data:`SUSTAINED_SHARE` per call on average (a bank of at most
+  ``tick_budget_s`` absorbs bursts), is disabled with a "budget" fault. The host measures each
+  tick; the worker's per-call times only split that measurement between the units
+  (:meth:`Sandbox.unit_times`);
+- the hard deadline: one call may run ``tick_deadline_s`` without the progress board moving, and
+  a whole tick at most ``tick_deadline_s + 2.5 * tick_budget_s`` whatever the board says; past it
+  the worker is killed and a new one started. The unit that was running is disabled (a
+  "Timeout"); the other units are reloaded with the memory of their last :meth:`Sandbox.memory`
+  fetch (or empty memory: memory changed since is lost) and the rest of the tick is run again.
+
+A reply that breaks the protocol (not JSON, wrong shape, too long, a second line, a line while a
+call is running) is a fault of the worker too ("protocol"): it is killed and restarted, and the
+unit that was running is blamed (or, when the board shows none, every unit of the batch).
 """
 
 from __future__ import annotations
 
 import json
 import logging
+import time
 import weakref
 from dataclasses import dataclass, field
 from typing import Any
@@ -25,7 +41,31 @@ from ..world import World, world_to_data
 from .gate import PARAMETERS, GateError, GateProblem, check_unit
 from .process import SandboxError, WorkerProcess, WorkerStalled
 from .protocol import encode
-from .results import CallResult, Command, Fault, ResultError, check_commands, check_condition
+from .results import (
+    MAX_REPORTED_CHARS,
+    CallResult,
+    ChannelError,
+    Command,
+    Fault,
+    ResultError,
+    check_commands,
+    check_condition,
+    check_dry_reply,
+    check_load_reply,
+    check_memory_reply,
+    check_ok_reply,
+    check_tick_reply,
+)
+
+BUDGET_STRIKES = 3
+"""A unit whose calls take more than their share of the tick budget this many ticks in a row is
+disabled."""
+SUSTAINED_SHARE = 1 / 20
+"""A unit may take on average at most this fraction of the tick budget per call (25 ms of the
+default 0.5 s), with bursts absorbed by a bank of one tick budget."""
+BATCH_DEADLINE_BUDGETS = 2.5
+"""A tick's hard deadline is ``tick_deadline_s`` plus this many tick budgets (a cooperative
+worker ends a tick within about two budgets, see :meth:`.worker.Worker.tick`)."""
 
 
 @dataclass
@@ -38,6 +78,9 @@ class _Record:
     memory: dict[str, Any] = field(default_factory=dict)
     disabled: bool = False
     commands: dict[int, tuple[Any, Command]] = field(default_factory=dict)
+    loaded: bool = False  # compiled in the current worker
+    strikes: int = 0  # ticks in a row over its share of the tick budget
+    bank: float = 0.0  # seconds it may still take beyond its sustained share
 
 
 class Sandbox:
@@ -46,17 +89,22 @@ class Sandbox:
     Args:
         world: the scene; its static part is sent to the worker once.
         call_budget_s: soft time budget of one call, seconds (raises inside the unit).
+        tick_budget_s: wall budget of all calls of one tick together, seconds (shared fairly,
+            see the module docstring; units that keep exceeding their share are disabled).
         tick_deadline_s: hard deadline: longest a single call may run before the worker is killed
-            and restarted, seconds.
+            and restarted, seconds (a whole tick: this plus 2.5 tick budgets).
         memory_limit_mb: the worker's address-space limit, MiB.
         python: interpreter for the worker (default: the current one).
+        namespaces: also start the worker in fresh namespaces with bubblewrap where it works here
+            (no network, private IPC and PID); without bwrap the other layers still apply.
 
     Attributes:
         hardening: what protects the worker (a layer that could not be applied is also logged
             once as a warning on the "lan2cb.sandbox" logger): {"seccomp": bool, "no_new_privs": bool,
             "landlock": bool, "rlimits": {...}, "uid": int, "warnings": [...],
             "lib_errors": {sub-library: import error}}.
-        faults: every unit disabled so far, in order.
+        faults: every unit disabled so far, in order (``error`` "budget" for the tick budget,
+            "Timeout", "crash" or "protocol" for a worker that had to be killed).
         restarts: how many times the worker was killed and restarted.
         ticks: number of :meth:`tick` calls so far.
 
@@ -64,22 +112,29 @@ class Sandbox:
         with Sandbox(world) as sb: sb.load("t1", "trigger", code); sb.tick(dynamic, ["t1"])
     """
 
-    def __init__(self, world: World, *, call_budget_s: float = 0.05, tick_deadline_s: float = 1.0,
-                 memory_limit_mb: int = 1024, python: str | None = None) -> None:  # fmt: skip
-        if not (call_budget_s > 0 and tick_deadline_s > 0 and memory_limit_mb >= 128):
+    def __init__(self, world: World, *, call_budget_s: float = 0.05, tick_budget_s: float = 0.5,
+                 tick_deadline_s: float = 1.0, memory_limit_mb: int = 1024,
+                 python: str | None = None, namespaces: bool = False) -> None:  # fmt: skip
+        budgets = (call_budget_s, tick_budget_s, tick_deadline_s)
+        if not (all(0 < b < float("inf") for b in budgets) and memory_limit_mb >= 128):
             raise SandboxError("budgets must be > 0 s and the memory limit at least 128 MiB")
         self.call_budget_s = float(call_budget_s)
+        self.tick_budget_s = float(tick_budget_s)
         self.tick_deadline_s = float(tick_deadline_s)
+        self.batch_deadline_s = self.tick_deadline_s + BATCH_DEADLINE_BUDGETS * self.tick_budget_s
         self.memory_limit_mb = int(memory_limit_mb)
         self.faults: list[Fault] = []
         self.restarts = 0
         self.ticks = 0
         self._robot_ids = frozenset(r.id for r in world.robots)
-        self._init = {"op": "init", "world": world_to_data(world), "call_budget_s": call_budget_s,
+        self._init = {"op": "init", "world": world_to_data(world),
+                      "call_budget_s": self.call_budget_s, "tick_budget_s": self.tick_budget_s,
                       "memory_limit_mb": int(memory_limit_mb)}  # fmt: skip
         self._python = python
         self._units: dict[str, _Record] = {}
-        self._proc: WorkerProcess | None = WorkerProcess(self._init, python)
+        self._times: dict[str, float] = {}
+        self._namespaces = bool(namespaces)
+        self._proc: WorkerProcess | None = WorkerProcess(self._init, python, self._namespaces)
         self._finalizer = weakref.finalize(self, _kill, self._proc)
         self.hardening: dict[str, Any] = dict(self._proc.report)
         if self._proc.startup_stderr.strip():  # the worker's loud warnings, relayed once
@@ -144,11 +199,20 @@ class Sandbox:
         group = memory_group or unit_id
         shared = next((r.memory for r in self._units.values() if r.group == group), {})
         record = _Record(kind, source, robots, unsafe_skip_gate_for_tests, group, shared)
-        reply = self._send_load(unit_id, record)
-        if "error" in reply:
-            err = _gate_error(reply["error"])
+        record.bank = self.tick_budget_s
+        proc = self._worker()
+        try:
+            problems = self._load_in_worker(proc, unit_id, record)
+        except WorkerStalled as stop:
+            problems = [(0, _hard_message(stop, self.tick_deadline_s))]
+            self._fault(unit_id, kind, "gate", problems[0][1], None, "", tick=self.ticks)
+            self._respawn()
+            raise _gate_error(problems) from None
+        if problems:
+            err = _gate_error(problems)
             self._fault(unit_id, kind, "gate", str(err), err.line, "", tick=self.ticks)
             raise err
+        record.loaded = True
         self._units[unit_id] = record
 
     def unload(self, unit_id: str) -> None:
@@ -160,8 +224,18 @@ class Sandbox:
         Example:
             sb.unload("visit.execute")
         """
-        if self._units.pop(unit_id, None) is not None:
-            self._request({"op": "unload", "id": unit_id})
+        record = self._units.pop(unit_id, None)
+        if record is None or not record.loaded:
+            return
+        proc = self._worker()
+        try:
+            check_ok_reply(proc.request(encode({"op": "unload", "id": unit_id}),
+                                        self.tick_deadline_s, self.tick_deadline_s))  # fmt: skip
+        except (WorkerStalled, ChannelError) as exc:
+            stop = exc if isinstance(exc, WorkerStalled) else proc.fault(str(exc))
+            message = _hard_message(stop, self.tick_deadline_s)
+            self.faults.append(Fault(unit_id, record.kind, message, None, self.ticks, stop.reason))
+            self._respawn()
 
     def tick(self, dynamic_state: dict[str, Any], calls: list[str]) -> dict[str, CallResult]:
         """Run a batch of units on this tick's state, in order.
@@ -181,8 +255,7 @@ class Sandbox:
             results = sb.tick(state, ["n1.execute", "n1.finished"])
         """
         units = self._units
-        if self._proc is None:
-            raise SandboxError("the sandbox is closed")
+        proc = self._worker()
         if len(set(calls)) != len(calls):
             raise SandboxError("a unit may be called only once per tick")
         pending = []
@@ -197,22 +270,35 @@ class Sandbox:
                 pending.append(unit_id)
         self.ticks += 1
         state = encode(dynamic_state)[:-1]
+        clock = time.perf_counter
         while pending:
             data = b'{"op":"tick","state":' + state + b',"calls":' + encode(pending)[:-1] + b"}\n"
+            began = clock()
             try:
-                reply = self._request_raw(data)
-            except WorkerStalled as stop:
-                if not 0 <= stop.index < len(pending):
-                    raise SandboxError(
-                        f"the sandbox worker {stop.reason} outside any unit"
-                    ) from None
-                blamed = pending.pop(stop.index)
-                results[blamed] = self._hard_fault(blamed, stop.reason)
+                reply = proc.request(data, self.batch_deadline_s, self.tick_deadline_s)
+                entries, times = check_tick_reply(reply, len(pending))
+            except (WorkerStalled, ChannelError) as exc:
+                self._stopped(exc, pending, results, clock() - began)
+                proc = self._worker()
                 continue
-            for unit_id, raw in zip(pending, reply["results"], strict=True):
-                results[unit_id] = self._finish(unit_id, raw, record_fault=True)
+            self._account(pending, entries, times, clock() - began, results)
             break
         return {unit_id: results[unit_id] for unit_id in calls}
+
+    def unit_times(self) -> dict[str, float]:
+        """Seconds each unit has spent in ticks so far (also after it was disabled or unloaded).
+
+        The host times each tick itself; the worker's per-call times only split that time between
+        the calls (never more than the host measured). A tick the worker had to be killed in is
+        charged to the units blamed for it. Dry runs are not counted.
+
+        Returns:
+            {unit_id: seconds}, in the order the units first ran.
+
+        Example:
+            slowest = max(sb.unit_times().items(), key=lambda kv: kv[1])
+        """
+        return dict(self._times)
 
     def dry_run(self, unit_id: str, dynamic_state: dict[str, Any]) -> CallResult:
         """Run a unit once on a copy of its memory, without disabling it on failure.
@@ -227,14 +313,21 @@ class Sandbox:
         Example:
             result = sb.dry_run("n1.execute", state); ok = result.ok
         """
-        self._record(unit_id)
+        record = self._record(unit_id)
+        if not record.loaded:
+            return CallResult(unit_id, "disabled", message="not loaded after a sandbox restart")
+        proc = self._worker()
         data = b'{"op":"dry","id":' + encode(unit_id)[:-1] + b',"state":' + encode(dynamic_state)
         try:
-            reply = self._request_raw(data[:-1] + b"}\n")
-        except WorkerStalled as stop:
-            message = _hard_message(stop.reason, self.tick_deadline_s)
+            entry = check_dry_reply(
+                proc.request(data[:-1] + b"}\n", self.tick_deadline_s, self.tick_deadline_s)
+            )
+        except (WorkerStalled, ChannelError) as exc:
+            stop = exc if isinstance(exc, WorkerStalled) else proc.fault(str(exc))
+            self._respawn()
+            message = _hard_message(stop, self.tick_deadline_s)
             return CallResult(unit_id, "error", error=stop.reason, message=message)
-        return self._finish(unit_id, reply["result"], record_fault=False)
+        return self._finish(unit_id, entry, record_fault=False)
 
     def memory(self, unit_id: str) -> dict[str, Any]:
         """The unit's memory as JSON data (tuples become lists, dict keys become strings).
@@ -251,12 +344,20 @@ class Sandbox:
             log["memory"] = sb.memory("n1.execute")
         """
         record = self._record(unit_id)
-        reply = self._request({"op": "memory", "id": unit_id})
-        if "ok" not in reply:
-            raise SandboxError(f"cannot read the memory of {unit_id!r}: {reply!r:.200}")
-        for other in self._units.values():
-            if other.group == record.group:
-                other.memory = reply["ok"]
+        if record.loaded:
+            proc = self._worker()
+            try:
+                memory = check_memory_reply(
+                    proc.request(encode({"op": "memory", "id": unit_id}), self.tick_deadline_s)
+                )
+            except (WorkerStalled, ChannelError) as exc:
+                stop = exc if isinstance(exc, WorkerStalled) else proc.fault(str(exc))
+                self._hard_fault(unit_id, stop)
+                self._respawn()
+            else:
+                for other in self._units.values():
+                    if other.group == record.group:
+                        other.memory = memory
         return json.loads(json.dumps(record.memory))
 
     def close(self) -> None:
@@ -274,55 +375,142 @@ class Sandbox:
         except KeyError:
             raise SandboxError(f"no unit {unit_id!r} is loaded") from None
 
-    def _send_load(self, unit_id: str, record: _Record) -> dict[str, Any]:
+    def _worker(self) -> WorkerProcess:
+        if self._proc is None:
+            raise SandboxError("the sandbox is closed")
+        return self._proc
+
+    def _load_in_worker(
+        self, proc: WorkerProcess, unit_id: str, record: _Record
+    ) -> list[tuple[int, str]]:
+        """Load a unit into ``proc``: [] when it compiled, else its problems (line, reason).
+
+        Raises:
+            WorkerStalled: the worker had to be killed (it has been).
+        """
         msg = {"op": "load", "id": unit_id, "kind": record.kind, "source": record.source,
                "memory": record.memory, "group": record.group,
                "skip_gate": record.skip_gate}  # fmt: skip
         try:
-            return self._request(msg)
-        except WorkerStalled as stop:
-            return {
-                "error": {
-                    "error": "gate",
-                    "message": _hard_message(stop.reason, self.tick_deadline_s),
-                }
-            }
-
-    def _request(self, msg: dict[str, Any]) -> dict[str, Any]:
-        return self._request_raw(encode(msg))
-
-    def _request_raw(self, data: bytes) -> dict[str, Any]:
-        if self._proc is None:
-            raise SandboxError("the sandbox is closed")
+            data = encode(msg)
+        except (TypeError, ValueError) as exc:  # e.g. a lone surrogate in the source text
+            return [(0, f"the unit cannot be sent to the sandbox ({exc})")]
+        reply = proc.request(data, self.tick_deadline_s, self.tick_deadline_s)
         try:
-            return self._proc.request(data, self.tick_deadline_s)
-        except WorkerStalled:
-            self._respawn()
-            raise
+            return check_load_reply(reply)
+        except ChannelError as exc:
+            raise proc.fault(str(exc)) from None
 
     def _respawn(self) -> None:
-        self.restarts += 1
-        self._finalizer.detach()
-        if self._proc is not None:
-            self._proc.kill()  # normally already dead; never leave one behind
-        self._proc = WorkerProcess(self._init, self._python)
-        self._finalizer = weakref.finalize(self, _kill, self._proc)
-        for unit_id, record in list(self._units.items()):
-            if record.disabled:
-                continue
-            reply = self._send_load(unit_id, record)
-            if "error" in reply:
-                record.disabled = True
-                err = _gate_error(reply["error"])
-                self._fault(unit_id, record.kind, "reload", str(err), err.line, "", self.ticks)
+        """A fresh worker with every enabled unit reloaded; a unit whose reload fails or kills
+        the new worker too is disabled (and another worker started without it)."""
+        while True:
+            self.restarts += 1
+            self._finalizer.detach()
+            if self._proc is not None:
+                self._proc.kill()  # normally already dead; never leave one behind
+                self._proc = None
+            for record in self._units.values():
+                record.loaded = False
+            proc = WorkerProcess(self._init, self._python, self._namespaces)
+            self._proc = proc
+            self._finalizer = weakref.finalize(self, _kill, proc)
+            current = ""
+            try:
+                for unit_id, record in list(self._units.items()):
+                    if record.disabled:
+                        continue
+                    current = unit_id
+                    problems = self._load_in_worker(proc, unit_id, record)
+                    if problems:
+                        err = _gate_error(problems)
+                        self._fault(unit_id, record.kind, "reload", str(err), err.line, "",
+                                    self.ticks)  # fmt: skip
+                    else:
+                        record.loaded = True
+                return
+            except WorkerStalled as stop:
+                record = self._units[current]
+                message = _hard_message(stop, self.tick_deadline_s)
+                self._fault(current, record.kind, "reload", message, None, "", self.ticks)
 
-    def _hard_fault(self, unit_id: str, reason: str) -> CallResult:
-        message = _hard_message(reason, self.tick_deadline_s)
+    def _stopped(self, exc: WorkerStalled | ChannelError, pending: list[str],
+                 results: dict[str, CallResult], spent: float) -> None:  # fmt: skip
+        """After a tick attempt the worker had to be killed for: blame the running unit (or the
+        malformed entries' units; or, when the board shows none, every unit of the attempt),
+        restart the worker and drop the blamed units from ``pending``."""
+        proc = self._worker()
+        if isinstance(exc, ChannelError):
+            stop = proc.fault(str(exc))
+            indices = [i for i in exc.indices if 0 <= i < len(pending)]
+        else:
+            stop = exc
+            indices = []
+        if not indices:
+            indices = [stop.index] if 0 <= stop.index < len(pending) else list(range(len(pending)))
+        blamed = [pending[i] for i in indices]
+        for unit_id in blamed:
+            self._times[unit_id] = self._times.get(unit_id, 0.0) + spent / len(blamed)
+            results[unit_id] = self._hard_fault(unit_id, stop)
+        pending[:] = [u for u in pending if u not in results]
+        self._respawn()
+
+    def _account(self, pending: list[str], entries: list[Any], times: list[float],
+                 spent: float, results: dict[str, CallResult]) -> None:  # fmt: skip
+        """Results of a completed tick attempt, with its time split between the calls (the
+        worker's times, scaled down to what the host measured) and the budget rules applied."""
+        n = len(pending)
+        total = sum(times)
+        if total <= 0.0:
+            used_times = [spent / n] * n
+        elif total > spent:
+            scale = spent / total
+            used_times = [t * scale for t in times]
+        else:
+            used_times = times
+        budget = self.tick_budget_s
+        share = budget / n
+        rate = budget * SUSTAINED_SHARE
+        spent_by = self._times
+        units = self._units
+        finish = self._finish
+        for unit_id, raw, used in zip(pending, entries, used_times, strict=True):
+            spent_by[unit_id] = spent_by.get(unit_id, 0.0) + used
+            result = finish(unit_id, raw, True)
+            if result.status == "ok":
+                record = units[unit_id]
+                if used <= rate and record.strikes == 0 and record.bank >= budget:
+                    results[unit_id] = result  # the usual case: nothing to account
+                    continue
+                record.strikes = record.strikes + 1 if used > share else 0
+                bank = record.bank + rate - used
+                record.bank = bank if bank < budget else budget
+                if record.strikes >= BUDGET_STRIKES or bank < 0.0:
+                    result = self._budget_fault(unit_id, record, used, share)
+            results[unit_id] = result
+
+    def _budget_fault(self, unit_id: str, record: _Record, used: float,
+                      share: float) -> CallResult:  # fmt: skip
+        budget = self.tick_budget_s
+        if record.strikes >= BUDGET_STRIKES:
+            why = (f"its calls took more than their share of the tick's time budget "
+                   f"({share:.3g} s of {budget:g} s for all units) {record.strikes} ticks in a row "
+                   f"(last {used:.3g} s)")  # fmt: skip
+        else:
+            why = (f"its calls took {budget * SUSTAINED_SHARE:.3g} s or more on average, more "
+                   f"than a unit may use each tick for long (last call {used:.3g} s)")  # fmt: skip
+        message = f"disabled for using too much time: {why}; do less work per call"
+        self._fault(unit_id, record.kind, "budget", message, None, "", self.ticks)
+        return CallResult(unit_id, "error", error="budget", message=message)
+
+    def _hard_fault(self, unit_id: str, stop: WorkerStalled) -> CallResult:
+        message = _hard_message(stop, self.tick_deadline_s)
         record = self._units[unit_id]
-        self._fault(unit_id, record.kind, reason, message, None, "", self.ticks)
-        return CallResult(unit_id, "error", error=reason, message=message)
+        self._fault(unit_id, record.kind, stop.reason, message, None, "", self.ticks)
+        return CallResult(unit_id, "error", error=stop.reason, message=message)
 
     def _finish(self, unit_id: str, raw: dict[str, Any], record_fault: bool) -> CallResult:
+        """The CallResult of one entry (whose shape :func:`.results.entry_ok` checked)."""
         record = self._units[unit_id]
         if "ok" in raw:
             value: Any = raw["ok"]
@@ -334,9 +522,14 @@ class Sandbox:
                     check_condition(record.kind, value)
                 return CallResult(unit_id, "ok", value)
             except ResultError as exc:
-                raw = {"error": "bad_return", "message": str(exc), "line": None, "traceback": ""}
-        error, message = str(raw.get("error", "error")), str(raw.get("message", ""))
-        line, tb = raw.get("line"), str(raw.get("traceback", ""))
+                message = str(exc)
+            except Exception as exc:  # e.g. a RecursionError on absurd data: still its fault
+                message = f"the return value could not be checked ({type(exc).__name__})"
+            error, line, tb = "bad_return", None, ""
+        else:
+            error, line = raw["error"], raw["line"]
+            message = raw["message"][:MAX_REPORTED_CHARS]
+            tb = raw["traceback"][:MAX_REPORTED_CHARS]
         if record_fault:
             self._fault(unit_id, record.kind, error, message, line, tb, self.ticks)
         return CallResult(unit_id, "error", error=error, message=message, line=line, traceback=tb)
@@ -356,16 +549,16 @@ def _kill(proc: WorkerProcess) -> None:
     proc.kill()
 
 
-def _hard_message(reason: str, deadline_s: float) -> str:
-    if reason == "Timeout":
-        return (f"still running after the hard deadline of {deadline_s:g} s (a long computation "
-                "the time budget could not interrupt); the sandbox was restarted")  # fmt: skip
+def _hard_message(stop: WorkerStalled, deadline_s: float) -> str:
+    if stop.reason == "Timeout":
+        return (f"still running after {stop.elapsed_s:.3g} s, past the hard deadline (one call may "
+                f"run {deadline_s:g} s; a long computation the time budget could not interrupt); "
+                "the sandbox was restarted")  # fmt: skip
+    if stop.reason == "protocol":
+        return (f"the sandbox worker broke the protocol while running this unit ({stop.detail}); "
+                "it was restarted")  # fmt: skip
     return "the sandbox worker crashed while running this unit; it was restarted"
 
 
-def _gate_error(error: dict[str, Any]) -> GateError:
-    problems = [GateProblem(int(p.get("line") or 0), str(p.get("reason", "")))
-                for p in error.get("problems", ())]  # fmt: skip
-    if not problems:
-        problems = [GateProblem(0, str(error.get("message", "the unit could not be loaded")))]
-    return GateError(problems)
+def _gate_error(problems: list[tuple[int, str]]) -> GateError:
+    return GateError([GateProblem(line, reason) for line, reason in problems])

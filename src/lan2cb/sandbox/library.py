@@ -6,13 +6,24 @@ library it calls agree by construction), and ``lib.math`` holds Python's ``math`
 
 Nothing else is reachable: calls go through wrappers that turn state views back into the trusted
 objects the library expects (``state.world`` -> the World, ``state.region(i)`` -> the Region) and
-turn every result into plain data (tuples, lists, dicts, numbers, strings) or a read-only proxy of a
-library object that shows only its own fields and methods. Modules (numpy, shapely, ...) and
-library internals are never handed out.
+turn every result into plain data (tuples, lists, dicts, numbers, strings), a view, or a read-only
+proxy of a library object that shows only its own fields and methods. Modules (numpy, shapely, ...)
+and library internals are never handed out.
+
+Errors never carry the library's objects either: an exception a library call raises reaches the
+unit as a fresh exception built from its message (:func:`clean_error`): the same class when it is
+a catchable builtin or a library error (else the nearest such base class), no ``obj`` or ``name``,
+only plain values in ``args``, no ``__cause__`` or ``__context__``, and no traceback frames of the
+library (the frame of the wrapper that raised it is the only one besides the unit's own).
+
+Nothing a unit can reach is shared mutable state: the proxies and views cannot be changed, the
+world the library sees is frozen (:class:`.snapshot.FrozenWorld`), the cached planners answer
+queries without changing anything (their roadmaps are frozen) and the cached commands are frozen.
 """
 
 from __future__ import annotations
 
+import builtins
 import functools
 import importlib
 import inspect
@@ -22,16 +33,33 @@ from itertools import chain
 from typing import Any
 
 import numpy as np
+import pydantic_core
 from pydantic import BaseModel
 
 from ..behaviors.knowledge import SUBLIBRARIES, public_members
-from ..world.model import World
-from .allowed import math_members
+from ..errors import AllocationError, CommandError, Lan2cbError, NoPathError, UnknownIdError
+from ..world.model import Obstacle, Region, Shaped, World
+from .allowed import CATCHABLE_EXCEPTIONS, math_members
 from .snapshot import StateView
-from .views import ShapeView
+from .views import (
+    ArenaView,
+    CircleView,
+    NodeView,
+    ObjectView,
+    ObstacleView,
+    RegionView,
+    RobotView,
+    ShapeView,
+    read_only,
+)
 
 CACHED_CONSTRUCTORS: frozenset[str] = frozenset({"PathPlanner"})
-"""Library classes whose instances are cached per arguments (a roadmap is built once per world)."""
+"""Library classes whose instances are cached per arguments (a roadmap is built once per world).
+Their instances never change once built (queries leave a planner as it was), so units share them."""
+CONSTRUCTOR_CACHE_SIZE = 16
+"""Most instances a cached class keeps (the least recently used is dropped first)."""
+MAX_ERROR_CHARS = 10_000
+"""Longest message a cleaned library error keeps (the rest is cut)."""
 CACHED_COMMANDS: frozenset[str] = frozenset({"follow_path"})
 """``lib.commands`` members whose results are reused for equal plain arguments (generated code
 rebuilds the same long path every step; validating hundreds of waypoints each time is costly)."""
@@ -61,15 +89,15 @@ class Namespace:
 
     def __getattr__(self, name: str) -> Any:
         if self._error:
-            raise AttributeError(f"{self._title} is not available: {self._error}")
+            raise _no_attribute(f"{self._title} is not available: {self._error}")
         known = ", ".join(self._names)
-        raise AttributeError(f"{self._title} has no member {name!r}; it has: {known}")
+        raise _no_attribute(f"{self._title} has no member {name!r}; it has: {known}")
 
     def __setattr__(self, name: str, value: object) -> None:
-        raise AttributeError(f"{self._title} is read-only")
+        raise read_only(self._title)
 
     def __delattr__(self, name: str) -> None:
-        raise AttributeError(f"{self._title} is read-only")
+        raise read_only(self._title)
 
     def __dir__(self) -> list[str]:
         return list(self._names)
@@ -117,14 +145,21 @@ class LibFunction:
         object.__setattr__(self, "_fn", fn)
 
     def __call__(self, *args: Any, **kwargs: Any) -> Any:
-        if args:
-            args = _unwrap_args(args)
-        if kwargs:
-            kwargs = {k: v if type(v) in _PLAIN_TYPES else unwrap(v) for k, v in kwargs.items()}
-        return sanitize(self._fn(*args, **kwargs))
+        # The unwrapped arguments are never bound to a local: this frame is in the traceback of
+        # the error a unit catches, and holds only what the unit passed.
+        try:
+            if kwargs:
+                return sanitize(self._fn(*_unwrap_args(args), **_unwrap_kwargs(kwargs)))
+            return sanitize(self._fn(*_unwrap_args(args)))
+        except Exception as exc:
+            error = _clean_or_retry(exc)
+        raise error  # outside the handler: no __context__, no library frames
 
     def __setattr__(self, name: str, value: object) -> None:
-        raise AttributeError(f"{self._name} is read-only")
+        raise read_only(self._name)
+
+    def __delattr__(self, name: str) -> None:
+        raise read_only(self._name)
 
     def __repr__(self) -> str:
         return f"<{self._name}>"
@@ -149,23 +184,30 @@ class LibClass(LibFunction):
         object.__setattr__(self, "_cache", {} if cached else None)
 
     def __call__(self, *args: Any, **kwargs: Any) -> Any:
-        args = _unwrap_args(args)
-        kwargs = {k: unwrap(v) for k, v in kwargs.items()}
-        if self._cache is None:
+        try:
+            return self._build(_unwrap_args(args), {k: unwrap(v) for k, v in kwargs.items()})
+        except Exception as exc:
+            error = _clean_or_retry(exc)
+        raise error
+
+    def _build(self, args: tuple[Any, ...], kwargs: dict[str, Any]) -> Any:
+        cache = self._cache
+        if cache is None:
             return sanitize(self._fn(*args, **kwargs))
         try:
             key = (
                 tuple(_key(a) for a in args),
                 tuple(sorted((k, _key(v)) for k, v in kwargs.items())),
             )
-            hash(key)
+            hit = cache.pop(key, None)
         except TypeError:
             return sanitize(self._fn(*args, **kwargs))
-        if key not in self._cache:
-            if len(self._cache) >= 16:
-                self._cache.clear()
-            self._cache[key] = sanitize(self._fn(*args, **kwargs))
-        return self._cache[key]
+        if hit is None:
+            hit = sanitize(self._fn(*args, **kwargs))
+            while len(cache) >= CONSTRUCTOR_CACHE_SIZE:
+                del cache[next(iter(cache))]
+        cache[key] = hit  # the most recently used last
+        return hit
 
 
 class LibCommand(LibFunction):
@@ -199,15 +241,20 @@ class LibCommand(LibFunction):
         object.__setattr__(self, "_cache", _ResultCache())
 
     def __call__(self, *args: Any, **kwargs: Any) -> Any:
-        key = _command_key(args, kwargs)
-        if key is None:
-            return LibFunction.__call__(self, *args, **kwargs)
-        hit = self._cache.results.get(key)
-        if hit is not None:
-            return hit[0]
-        result = LibFunction.__call__(self, *args, **kwargs)
-        self._cache.add(key, result)
-        return result
+        try:
+            key = _command_key(args, kwargs)
+        except Exception as exc:
+            error = _clean_or_retry(exc)
+        else:
+            if key is None:
+                return LibFunction.__call__(self, *args, **kwargs)
+            hit = self._cache.results.get(key)
+            if hit is not None:
+                return hit[0]
+            result = LibFunction.__call__(self, *args, **kwargs)
+            self._cache.add(key, result)
+            return result
+        raise error
 
 
 class _ResultCache:
@@ -303,31 +350,57 @@ class LibObject:
     def __getattr__(self, name: str) -> Any:
         if name not in self._names:
             cls = type(self._obj).__name__
-            raise AttributeError(
+            raise _no_attribute(
                 f"{cls} has no attribute {name!r}; it has: {', '.join(sorted(self._names))}"
             )
-        value = getattr(self._obj, name)
-        if callable(value):
-            return LibFunction(f"{type(self._obj).__name__}.{name}", value)
-        return sanitize(value)
+        try:
+            return _read(self._obj, name)
+        except Exception as exc:
+            error = _clean_or_retry(exc)
+        raise error
 
     def __setattr__(self, name: str, value: object) -> None:
-        raise AttributeError(f"{type(self._obj).__name__} is read-only")
+        raise read_only(type(self._obj).__name__)
 
     def __delattr__(self, name: str) -> None:
-        raise AttributeError(f"{type(self._obj).__name__} is read-only")
+        raise read_only(type(self._obj).__name__)
 
     def __eq__(self, other: object) -> bool:
-        return bool(self._obj == unwrap(other))
+        try:
+            return _equal(self._obj, unwrap(other))
+        except Exception as exc:
+            error = _clean_or_retry(exc)
+        raise error
 
     def __hash__(self) -> int:
-        return hash(self._obj)
+        try:
+            return hash(self._obj)
+        except Exception as exc:
+            error = _clean_or_retry(exc)
+        raise error
 
     def __repr__(self) -> str:
-        return repr(self._obj)
+        try:
+            return repr(self._obj)
+        except Exception as exc:
+            error = _clean_or_retry(exc)
+        raise error
 
     def __dir__(self) -> list[str]:
         return sorted(self._names)
+
+
+def _read(obj: Any, name: str) -> Any:
+    """Attribute ``name`` of a library object as generated code sees it."""
+    value = getattr(obj, name)
+    if callable(value):
+        return LibFunction(f"{type(obj).__name__}.{name}", value)
+    return sanitize(value)
+
+
+def _equal(obj: Any, other: Any) -> bool:
+    """Whether a library object equals another (only an object of the same type can)."""
+    return type(other) is type(obj) and bool(obj == other)
 
 
 _set_obj = LibObject._obj.__set__  # type: ignore[attr-defined]
@@ -380,10 +453,12 @@ def sanitize(value: Any) -> Any:
 
     Returns:
         Plain data (numbers, strings, None, tuples, lists, dicts, sets; numpy arrays become lists),
-        views unchanged, lan2cb objects as :class:`LibObject` proxies.
+        views unchanged, regions and obstacles as views, commands and other lan2cb objects as
+        :class:`LibObject` proxies.
 
     Raises:
-        TypeError: for any other object (shapely geometry, graphs, modules...).
+        TypeError: for any other object (shapely geometry, graphs, modules, classes, functions,
+            exceptions, pydantic models other than commands...).
 
     Example:
         goals = sanitize(np.zeros((2, 2)))  # -> [[0.0, 0.0], [0.0, 0.0]]
@@ -428,11 +503,27 @@ def _category(t: type) -> int:
         return _LIST
     if t is dict:
         return _DICT
-    if t.__module__ in _VIEW_MODULES or issubclass(t, LibObject | LibFunction | Namespace):
+    if issubclass(t, _KEPT):
         return _KEEP
-    if t.__module__.startswith("lan2cb.") and not issubclass(t, BaseException | type):
+    if _proxied(t):
         return _PROXY
     return _OTHER
+
+
+def _proxied(t: type) -> bool:
+    """Whether values of type ``t`` are handed out as :class:`LibObject` proxies: objects of the
+    behavior library (waypoints, assignments, planners, commands), but never classes,
+    exceptions, or pydantic models other than the (frozen) commands."""
+    if not t.__module__.startswith("lan2cb.behaviors.") or issubclass(t, BaseException | type):
+        return False
+    return not issubclass(t, BaseModel) or t.__module__ == _COMMANDS_MODULE
+
+
+_COMMANDS_MODULE = "lan2cb.behaviors.commands"
+
+
+def _unwrap_kwargs(kwargs: dict[str, Any]) -> dict[str, Any]:
+    return {k: v if type(v) in _PLAIN_TYPES else unwrap(v) for k, v in kwargs.items()}
 
 
 def _unwrap_args(args: tuple[Any, ...]) -> tuple[Any, ...]:
@@ -442,18 +533,94 @@ def _unwrap_args(args: tuple[Any, ...]) -> tuple[Any, ...]:
     return args
 
 
-def _proxy(value: Any) -> LibObject:
+def _proxy(value: Any) -> Any:
     cls = type(value)
-    if cls.__module__.startswith("lan2cb.") and not isinstance(value, BaseException | type):
+    if isinstance(value, Region):
+        return RegionView(value)
+    if isinstance(value, Obstacle | Shaped):
+        return ObstacleView(value)
+    if _proxied(cls):
         return LibObject(value)
     raise TypeError(f"the library returned a {cls.__name__}, which generated code cannot use")
 
 
-def _is_view(value: Any) -> bool:
-    return type(value).__module__ in _VIEW_MODULES
+class ValidationError(ValueError):
+    """A library command was given invalid values (pydantic's validation error, as a plain
+    ``ValueError`` that carries its message only).
+
+    Example:
+        except ValueError as err: reason = str(err)
+    """
 
 
-_VIEW_MODULES = frozenset({StateView.__module__, ShapeView.__module__})
+_SAME_CLASS: frozenset[type[BaseException]] = frozenset(
+    {getattr(builtins, name) for name in CATCHABLE_EXCEPTIONS}
+    | {MemoryError, Lan2cbError, NoPathError, AllocationError, CommandError, UnknownIdError}
+)
+"""Exceptions rebuilt as their own class: catchable builtins and library errors whose only state
+is their arguments (other exceptions become the nearest of these in their MRO)."""
+
+
+def clean_error(exc: BaseException) -> Exception:
+    """A fresh exception standing for ``exc``, carrying its message and nothing else.
+
+    Args:
+        exc: an exception raised by trusted library code.
+
+    Returns:
+        A new instance of ``exc``'s class if it is a catchable builtin or a library error, of
+        :class:`ValidationError` for pydantic's, else of the nearest such class in its MRO;
+        built from ``exc.args`` when they are all plain scalars, else from ``str(exc)``. It has
+        no ``__cause__``, ``__context__`` or traceback, and an ``AttributeError`` has no ``obj``
+        or ``name``.
+
+    Example:
+        raise clean_error(exc)  # outside the except block
+    """
+    cls = type(exc)
+    if isinstance(exc, pydantic_core.ValidationError):
+        cls = ValidationError
+    else:
+        cls = next((c for c in cls.__mro__ if c in _SAME_CLASS), Exception)
+    args = exc.args
+    if cls is ValidationError or not all(type(a) in _PLAIN_TYPES for a in args):
+        args = (_text(exc),)
+    elif any(type(a) is str and len(a) > MAX_ERROR_CHARS for a in args):
+        args = tuple(a[:MAX_ERROR_CHARS] if type(a) is str else a for a in args)
+    if cls is AttributeError:
+        return AttributeError(*args, name=None, obj=None)
+    if cls is NameError:
+        return NameError(*args, name=None)
+    return cls(*args)
+
+
+def _text(exc: BaseException) -> str:
+    """``str(exc)`` cut to :data:`MAX_ERROR_CHARS`, or the class name if that fails or is empty."""
+    try:
+        text = str(exc)
+    except Exception:
+        text = ""
+    return text[:MAX_ERROR_CHARS] if type(text) is str and text else type(exc).__name__
+
+
+def _clean_or_retry(exc: Exception) -> Exception:
+    """:func:`clean_error`, or a plain error of the same kind when cleaning itself fails (no
+    memory, no stack left): never an exception chained to ``exc``."""
+    try:
+        return clean_error(exc)
+    except (MemoryError, RecursionError) as again:
+        kind = type(again)
+    return kind()
+
+
+def _no_attribute(message: str) -> AttributeError:
+    """An AttributeError for a proxy: its message only (``name`` and ``obj`` stay None)."""
+    return AttributeError(message, name=None, obj=None)
+
+
+_KEPT = (StateView, ShapeView, ArenaView, RobotView, ObjectView, NodeView, CircleView, LibObject,
+         LibFunction, Namespace)  # fmt: skip
+"""The views and wrappers: handed out as they are (everything they show is read-only)."""
 
 
 def unwrap(value: Any) -> Any:
@@ -463,8 +630,9 @@ def unwrap(value: Any) -> Any:
         value: an argument from generated code.
 
     Returns:
-        ``state``/``state.world`` -> the World, region/obstacle views -> their models, proxies ->
-        the object they wrap; lists, tuples and dicts unwrapped element-wise; the rest unchanged.
+        ``state``/``state.world`` -> the (frozen) World, region/obstacle views -> their (frozen)
+        models, proxies -> the object they wrap; lists, tuples and dicts unwrapped element-wise;
+        the rest (functions of ``lib`` included) unchanged.
 
     Example:
         world = unwrap(state)
@@ -485,9 +653,7 @@ def unwrap(value: Any) -> Any:
         return value._shape
     if isinstance(value, LibObject):
         return value._obj
-    if isinstance(value, LibFunction):
-        return value._fn
-    return value
+    return value  # a LibFunction stays wrapped: the library takes no functions
 
 
 def _plain_point(value: Any) -> bool:

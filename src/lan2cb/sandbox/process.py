@@ -3,11 +3,19 @@
 The worker is started with an empty environment (only thread-count settings for the numerical
 libraries, nothing secret), in isolated mode (``-I``), in a fresh temporary directory, in its own
 session, with only its pipes and the progress board open.
+
+The host trusts nothing on the channel. Every deadline is timed on the host alone (the progress
+board can make the host kill a stalled call sooner, never later). A request reads at most
+:data:`~.protocol.MAX_MESSAGE_BYTES` for its reply, and the worker is killed (a
+:class:`WorkerStalled` with reason "protocol") when the reply is too long or not JSON, when a
+second line follows it, when output arrives while the board says a call is running (the worker
+writes only between calls), or when output is waiting before a request is even sent.
 """
 
 from __future__ import annotations
 
 import contextlib
+import math
 import mmap
 import os
 import select
@@ -20,7 +28,16 @@ import time
 from typing import Any
 
 from ..errors import Lan2cbError
-from .protocol import MAX_MESSAGE_BYTES, PROGRESS_FORMAT, PROGRESS_SIZE, decode, encode
+from .harden import bwrap_prefix
+from .protocol import (
+    MAX_MESSAGE_BYTES,
+    PROGRESS_FORMAT,
+    PROGRESS_SIZE,
+    DecodeError,
+    decode,
+    encode,
+)
+from .results import ChannelError, check_ready_reply
 
 WORKER_ENV: dict[str, str] = {
     "OPENBLAS_NUM_THREADS": "1",
@@ -31,6 +48,8 @@ WORKER_ENV: dict[str, str] = {
 
 STARTUP_TIMEOUT_S = 60.0
 """How long the worker may take to import, build the scene and harden itself."""
+MAX_STDERR_BYTES = 1 << 20
+"""Most bytes of the worker's stderr read at a time."""
 
 
 class SandboxError(Lan2cbError):
@@ -42,20 +61,25 @@ class SandboxError(Lan2cbError):
 
 
 class WorkerStalled(Exception):
-    """The worker died or made no progress within the deadline and was killed.
+    """The worker died, missed its deadline or broke the protocol, and was killed.
 
     Attributes:
         index: index of the call that was running (from the progress board), or -1.
-        reason: "Timeout" (no progress in time) or "crash" (the process ended).
+        reason: "Timeout" (past the deadline), "crash" (the process ended) or "protocol" (an
+            unexpected reply: see the module docstring).
+        detail: what exactly happened, in plain words.
+        elapsed_s: seconds since the request was sent (host clock).
 
     Example:
         except WorkerStalled as stop: blamed = calls[stop.index]
     """
 
-    def __init__(self, index: int, reason: str) -> None:
-        super().__init__(f"worker {reason} during call {index}")
+    def __init__(self, index: int, reason: str, detail: str = "", elapsed_s: float = 0.0) -> None:
+        super().__init__(f"worker {reason} during call {index}" + (f": {detail}" if detail else ""))
         self.index = index
         self.reason = reason
+        self.detail = detail
+        self.elapsed_s = elapsed_s
 
 
 class WorkerProcess:
@@ -69,13 +93,20 @@ class WorkerProcess:
         proc = WorkerProcess({"op": "init", "world": world_to_data(world)})
     """
 
-    def __init__(self, init: dict[str, Any], python: str | None = None) -> None:
+    def __init__(
+        self, init: dict[str, Any], python: str | None = None, namespaces: bool = False
+    ) -> None:
         self.tmpdir = tempfile.mkdtemp(prefix="lan2cb-sandbox-")
         self.board_fd = _board_fd(self.tmpdir)
         os.ftruncate(self.board_fd, PROGRESS_SIZE)
         self.board = mmap.mmap(self.board_fd, PROGRESS_SIZE)
+        struct.pack_into(PROGRESS_FORMAT, self.board, 0, 0, -1)  # no call running
         cmd = [python or sys.executable, "-I", "-B", "-m", "lan2cb.sandbox.worker",
                "--progress-fd", str(self.board_fd)]  # fmt: skip
+        # where bubblewrap works: fresh namespaces (no network, private IPC and PID)
+        prefix = bwrap_prefix() if namespaces else None
+        if prefix is not None:
+            cmd = prefix + cmd
         self.proc = subprocess.Popen(
             cmd,
             stdin=subprocess.PIPE,
@@ -91,19 +122,24 @@ class WorkerProcess:
         self.in_fd = self.proc.stdin.fileno()
         self.out_fd = self.proc.stdout.fileno()
         self.err_fd = self.proc.stderr.fileno()
-        os.set_blocking(self.in_fd, False)
-        os.set_blocking(self.err_fd, False)
+        for fd in (self.in_fd, self.out_fd, self.err_fd):
+            os.set_blocking(fd, False)
+        self.readable = select.poll()
+        self.readable.register(self.out_fd, select.POLLIN | select.POLLHUP | select.POLLERR)
+        self.writable = select.poll()
+        self.writable.register(self.in_fd, select.POLLOUT | select.POLLHUP | select.POLLERR)
         self.buffer = bytearray()
+        self.started = 0.0
         try:
-            reply = self.request(encode(init), STARTUP_TIMEOUT_S)
-        except WorkerStalled:
+            self.report: dict[str, Any] = check_ready_reply(
+                self.request(encode(init), STARTUP_TIMEOUT_S)
+            )
+        except (WorkerStalled, ChannelError) as exc:
             text = self.read_stderr()
             self.kill()
-            raise SandboxError(f"the sandbox worker failed to start: {text[-2000:]}") from None
-        if "ready" not in reply:
-            self.kill()
-            raise SandboxError(f"the sandbox worker failed to start: {reply!r:.300}")
-        self.report: dict[str, Any] = reply["ready"]
+            raise SandboxError(
+                f"the sandbox worker failed to start ({exc}): {text[-2000:]}"
+            ) from None
         self.startup_stderr = self.read_stderr()
 
     @property
@@ -115,45 +151,81 @@ class WorkerProcess:
         """(sequence number, running call index or -1) from the progress board."""
         return struct.unpack_from(PROGRESS_FORMAT, self.board, 0)
 
-    def request(self, data: bytes, deadline_s: float) -> dict[str, Any]:
+    def request(self, data: bytes, deadline_s: float, stall_s: float | None = None) -> Any:
         """Send one encoded message and wait for the one-line reply.
 
         Args:
             data: the encoded message (one JSON line).
-            deadline_s: longest time without progress on the board before the worker is killed.
+            deadline_s: the hard deadline, seconds from now on the host's clock: past it the
+                worker is killed, whatever its progress board says.
+            stall_s: also kill it sooner when the board shows the same call running for this
+                long (None: no such check).
 
         Returns:
-            The decoded reply.
+            The decoded reply (its shape is the caller's to check, see :mod:`.results`).
 
         Raises:
-            WorkerStalled: the worker died or stalled (it has been killed).
+            WorkerStalled: the worker died, missed the deadline or broke the protocol (it has
+                been killed).
 
         Example:
             reply = proc.request(encode({"op": "memory", "id": "u1"}), 1.0)
         """
-        watch = _Watch(self, deadline_s)
+        watch = _Watch(self, deadline_s, stall_s)
+        self.started = watch.start
+        if self.buffer or self._output_waiting():
+            raise self.fault("the worker wrote output nobody asked for")
         view = memoryview(data)
         while view:
             try:
                 n = os.write(self.in_fd, view)
                 view = view[n:]
             except BlockingIOError:
-                watch.wait(self.in_fd, select.POLLOUT)
-            except (BrokenPipeError, OSError):
+                watch.wait(self.writable)
+            except OSError:  # BrokenPipeError: it is gone
                 raise self.stalled("crash") from None
+        buffer = self.buffer
+        searched = 0
         while True:
-            end = self.buffer.find(b"\n")
+            end = buffer.find(b"\n", searched)
             if end >= 0:
-                line = bytes(self.buffer[:end])
-                del self.buffer[: end + 1]
-                return decode(line)
-            if len(self.buffer) > MAX_MESSAGE_BYTES:
-                raise self.stalled("crash")
-            watch.wait(self.out_fd, select.POLLIN)
-            chunk = os.read(self.out_fd, 1 << 20)
+                break
+            searched = len(buffer)
+            room = MAX_MESSAGE_BYTES + 1 - searched
+            if room <= 0:
+                raise self.fault(f"a reply longer than {MAX_MESSAGE_BYTES} bytes")
+            watch.wait(self.readable)
+            try:
+                chunk = os.read(self.out_fd, min(1 << 20, room))
+            except BlockingIOError:
+                continue
+            except OSError:
+                raise self.stalled("crash") from None
             if not chunk:
                 raise self.stalled("crash")
-            self.buffer += chunk
+            if self.progress()[1] != -1:  # the worker itself writes only between calls
+                raise self.fault("output while the progress board shows a call running")
+            buffer += chunk
+        extra = len(buffer) > end + 1
+        line = bytes(buffer[:end])
+        buffer.clear()
+        if extra:
+            raise self.fault("more than one line in answer to one message")
+        try:
+            return decode(line)
+        except DecodeError as exc:
+            raise self.fault(f"a reply that is not valid JSON ({exc})") from None
+
+    def _output_waiting(self) -> bool:
+        """True if the worker wrote something since its last reply (read into the buffer)."""
+        if not self.readable.poll(0):
+            return False
+        try:
+            chunk = os.read(self.out_fd, 65536)
+        except (BlockingIOError, OSError):
+            return False
+        self.buffer += chunk
+        return bool(chunk)
 
     def read_stderr(self) -> str:
         """Whatever the worker wrote to its stderr pipe so far (never blocks).
@@ -162,7 +234,8 @@ class WorkerProcess:
         could not write to a host stderr that is a regular file (a log), and it must not block.
         """
         chunks = []
-        while True:
+        size = 0
+        while size < MAX_STDERR_BYTES:
             try:
                 chunk = os.read(self.err_fd, 65536)
             except (BlockingIOError, OSError, ValueError):
@@ -170,13 +243,18 @@ class WorkerProcess:
             if not chunk:
                 break
             chunks.append(chunk)
+            size += len(chunk)
         return b"".join(chunks).decode("utf-8", "replace")
 
-    def stalled(self, reason: str) -> WorkerStalled:
+    def stalled(self, reason: str, detail: str = "") -> WorkerStalled:
         """Kill the worker and describe which call it was running."""
         _seq, index = self.progress()
         self.kill()
-        return WorkerStalled(index, reason)
+        return WorkerStalled(index, reason, detail, time.monotonic() - self.started)
+
+    def fault(self, detail: str) -> WorkerStalled:
+        """Kill the worker for breaking the protocol (reason "protocol")."""
+        return self.stalled("protocol", detail)
 
     def kill(self) -> None:
         """Stop the worker at once and release its resources (idempotent)."""
@@ -209,29 +287,49 @@ class WorkerProcess:
 
 
 class _Watch:
-    """Waits on a pipe, killing the worker once its progress board stops moving for too long."""
+    """Waits on a pipe until the host-timed deadline, killing the worker once it is past (or once
+    the progress board shows the same call for longer than ``stall_s``: only ever sooner).
 
-    def __init__(self, proc: WorkerProcess, deadline_s: float) -> None:
+    Each wait polls for at most a slice (a quarter of ``stall_s``, or of the deadline) and checks
+    the clock, the board and the process between slices, and after every wait but the first (so
+    a worker that keeps trickling bytes cannot outlive the deadline either)."""
+
+    __slots__ = ("end", "proc", "seq", "since", "slice_s", "stall_s", "start", "timeout_ms",
+                 "waits")  # fmt: skip
+
+    def __init__(self, proc: WorkerProcess, deadline_s: float, stall_s: float | None) -> None:
         self.proc = proc
-        self.deadline_s = float(deadline_s)
-        self.slice_ms = max(1, int(self.deadline_s * 1000 / 4))
+        self.start = time.monotonic()
+        self.end = self.start + float(deadline_s)
+        self.stall_s = stall_s
+        self.slice_s = max(0.001, min(stall_s or deadline_s, deadline_s) / 4)
+        self.timeout_ms = math.ceil(self.slice_s * 1000)
         self.seq = proc.progress()[0]
-        self.since = time.monotonic()
+        self.since = self.start
+        self.waits = 0
 
-    def wait(self, fd: int, event: int) -> None:
-        self.poller = select.poll()
-        self.poller.register(fd, event | select.POLLHUP | select.POLLERR)
-        while True:
-            if self.poller.poll(self.slice_ms):
-                return
-            seq = self.proc.progress()[0]
-            now = time.monotonic()
-            if seq != self.seq:
-                self.seq, self.since = seq, now
-            elif now - self.since > self.deadline_s:
-                raise self.proc.stalled("Timeout")
+    def wait(self, poller: select.poll) -> None:
+        self.waits += 1
+        if self.waits > 1:
+            self.check()
+        while not poller.poll(self.timeout_ms):
+            self.check()
             if self.proc.proc.poll() is not None:
                 raise self.proc.stalled("crash")
+
+    def check(self) -> None:
+        """Kill the worker if it is past its deadline, or stalled on one call."""
+        now = time.monotonic()
+        left = self.end - now
+        if left <= 0:
+            raise self.proc.stalled("Timeout", "past the hard deadline")
+        if self.stall_s is not None:
+            seq = self.proc.progress()[0]
+            if seq != self.seq:
+                self.seq, self.since = seq, now
+            elif now - self.since > self.stall_s:
+                raise self.proc.stalled("Timeout", "one call made no progress")
+        self.timeout_ms = max(1, math.ceil(min(left, self.slice_s) * 1000))
 
 
 def _board_fd(tmpdir: str) -> int:

@@ -2,7 +2,8 @@
 
 Host -> worker messages carry an ``op``:
 
-- ``init``: ``world`` (``world_to_data``), ``call_budget_s``, ``memory_limit_mb`` (first message).
+- ``init``: ``world`` (``world_to_data``), ``call_budget_s``, ``tick_budget_s``,
+  ``memory_limit_mb`` (first message).
 - ``load``: ``id``, ``kind``, ``source``, ``memory`` (dict to start from), ``skip_gate`` (tests only).
 - ``unload``: ``id``.
 - ``tick``: ``state`` (the dynamic state) and ``calls`` (unit ids, run in order).
@@ -10,15 +11,21 @@ Host -> worker messages carry an ``op``:
 - ``memory``: ``id``: the unit's memory.
 
 Both sides use orjson when it is installed (the standard library otherwise); messages are strict
-JSON (the worker refuses NaN in values generated code returns). The worker answers every message
-with one line: ``{"ok": ...}`` or ``{"error": {...}}``; a tick
-answers ``{"results": [...]}`` with one entry per call, each ``{"ok": value}`` or ``{"error": type,
-"message": text, "line": n, "traceback": text}``.
+JSON: no NaN, no integers beyond 64 bits, no lone surrogates, at most 1024 levels deep
+(:func:`decode` refuses anything else with a :class:`DecodeError` and never raises anything else).
+The worker answers every message with exactly one line: ``{"ok": ...}`` or ``{"error": {...}}``;
+a tick answers ``{"results": [...], "times": [...]}`` with one entry per call, each ``{"ok":
+value}`` or ``{"error": type, "message": text, "line": n or null, "traceback": text}``, and the
+seconds each call took as the worker measured them (used by the host only to attribute the time
+it measured itself). The host checks every reply's shape (:mod:`.results`) and treats anything
+unexpected (undecodable, wrong shape, longer than :data:`MAX_MESSAGE_BYTES`, a second line, a
+line while a call is running) as a fault of the worker: it is killed and restarted.
 
 Progress board: a 16-byte shared memory page (a memfd the host passes to the worker) holding
 (call sequence number, index of the call running or -1). The worker updates it before every call
-with a plain memory store; the host reads it to enforce its hard deadline and to know which unit
-was running when the worker had to be killed.
+with a plain memory store. The host only reads it to know which unit was running when the worker
+had to be killed, and to kill a worker whose call makes no progress sooner; it never extends a
+deadline (its deadlines are timed on the host alone).
 """
 
 from __future__ import annotations
@@ -69,21 +76,34 @@ if orjson is not None:
         default = _strict_default if strict else _default
         return orjson.dumps(value, default=default, option=_OPTIONS)
 
-    def _loads(data: bytes | str) -> Any:
-        try:
-            return orjson.loads(data)
-        except orjson.JSONDecodeError:  # e.g. integers beyond 64 bits: the slow, lenient parser
-            return json.loads(data)
+    _loads = orjson.loads
 
 else:  # pragma: no cover
     _HOST = json.JSONEncoder(separators=(",", ":"), allow_nan=False, default=_default)
     _STRICT = json.JSONEncoder(separators=(",", ":"), allow_nan=False, default=_strict_default)
 
-    def _dumps(value: Any, strict: bool) -> bytes:
-        return (_STRICT if strict else _HOST).encode(value).encode("utf-8")
+    def _small_int(text: str) -> int:
+        if len(text) > 20:
+            raise ValueError("an integer beyond 64 bits")
+        value = int(text)
+        if not -(2**63) <= value < 2**64:
+            raise ValueError("an integer beyond 64 bits")
+        return value
+
+    def _no_constant(name: str) -> Any:
+        raise ValueError(f"{name} is not JSON")
 
     def _loads(data: bytes | str) -> Any:
-        return json.loads(data)
+        return json.loads(data, parse_int=_small_int, parse_constant=_no_constant)
+
+    def _dumps(value: Any, strict: bool) -> bytes:
+        text = (_STRICT if strict else _HOST).encode(value).encode("utf-8")
+        if strict:
+            try:  # what the other side could not read back is refused here, as orjson does
+                _loads(text)
+            except Exception as exc:
+                raise TypeError(str(exc)) from None
+        return text
 
 
 def encode(message: Any) -> bytes:
@@ -114,7 +134,8 @@ def encode_strict(value: Any) -> bytes:
         The JSON bytes (with orjson, NaN and infinity become null).
 
     Raises:
-        TypeError: if something in it is not JSON-able (or an int beyond 64 bits, with orjson).
+        TypeError: if something in it is not JSON-able (an int beyond 64 bits, a string with a
+            lone surrogate, nesting deeper than 255 levels with orjson).
         ValueError: on circular references or NaN (standard library).
 
     Example:
@@ -137,29 +158,70 @@ def encode_finite(value: Any) -> bytes:
 
     Raises:
         ValueError: for NaN or infinite numbers, or circular references.
-        TypeError: if something in it is not JSON-able (or an int beyond 64 bits, with orjson).
+        TypeError: if something in it is not JSON-able (an int beyond 64 bits, a lone surrogate,
+            too deep).
 
     Example:
         data = encode_finite({"type": "hold"})
     """
     if orjson is not None:
         orjson.dumps(value, default=_strict_default)  # refuses what orjson cannot read back
-    return _FINITE.encode(value).encode("utf-8")
+        return _FINITE.encode(value).encode("utf-8")
+    text = _FINITE.encode(value).encode("utf-8")  # pragma: no cover
+    try:  # pragma: no cover
+        _loads(text)
+    except Exception as exc:  # pragma: no cover
+        raise TypeError(str(exc)) from None
+    return text  # pragma: no cover
+
+
+class DecodeError(ValueError):
+    """A message that is not strict JSON (or is too deep, or holds a huge integer).
+
+    Example:
+        except DecodeError: treat_as_a_protocol_fault()
+    """
 
 
 def decode(line: bytes | str) -> Any:
-    """Parse one JSON line.
+    """Parse one JSON line, strictly: no fallback parser, nothing but :class:`DecodeError` raised.
 
     Args:
         line: the bytes (or text) of one message, newline optional.
 
     Returns:
-        The decoded value.
+        The decoded value (integers within 64 bits, finite floats, valid strings).
+
+    Raises:
+        DecodeError: the text is not strict JSON, is nested too deeply or holds something
+            out of range (e.g. an integer of thousands of digits).
 
     Example:
         msg = decode(b'{"ok": true}\\n')
     """
-    return _loads(line)
+    try:
+        return _loads(line)
+    except Exception as exc:  # orjson.JSONDecodeError, RecursionError, MemoryError...
+        raise DecodeError(f"{type(exc).__name__}: {str(exc)[:200]}") from None
+
+
+def clean_text(text: str) -> str:
+    """``text`` made encodable as UTF-8: lone surrogates become their backslash form.
+
+    Args:
+        text: any string (e.g. an error message generated code produced).
+
+    Returns:
+        The same string when it is valid, else its ``backslashreplace`` form.
+
+    Example:
+        assert clean_text(chr(0xD800)) == "\\\\ud800"
+    """
+    try:
+        text.encode("utf-8")
+    except UnicodeEncodeError:
+        return text.encode("utf-8", "backslashreplace").decode("utf-8")
+    return text
 
 
 def finite_json(value: Any) -> bool:

@@ -12,15 +12,124 @@ from __future__ import annotations
 import math
 from typing import Any
 
-from ..world.model import World
+from pydantic import ConfigDict, Field
+
+from ..world.model import (
+    Arena,
+    Circle,
+    HerdingParams,
+    Obstacle,
+    Point,
+    Region,
+    Robot,
+    TargetMotion,
+    World,
+    WorldObject,
+)
 from .views import ArenaView, NodeView, ObjectView, ObstacleView, RegionView, RobotView, _Frozen
+
+_FROZEN = ConfigDict(frozen=True)
+
+
+class FrozenCircle(Circle):
+    """A :class:`~lan2cb.world.model.Circle` whose fields cannot be set."""
+
+    model_config = _FROZEN
+
+
+class FrozenRegion(Region):
+    """A region whose fields cannot be set; its polygon is a tuple of points."""
+
+    model_config = _FROZEN
+    circle: FrozenCircle | None = None
+    polygon: tuple[Point, ...] | None = None
+
+
+class FrozenObstacle(Obstacle):
+    """An obstacle whose fields cannot be set; its polygon is a tuple of points."""
+
+    model_config = _FROZEN
+    circle: FrozenCircle | None = None
+    polygon: tuple[Point, ...] | None = None
+
+
+class FrozenArena(Arena):
+    """An arena whose fields cannot be set."""
+
+    model_config = _FROZEN
+
+
+class FrozenRobot(Robot):
+    """A robot whose fields cannot be set."""
+
+    model_config = _FROZEN
+
+
+class FrozenTargetMotion(TargetMotion):
+    """A target motion whose fields cannot be set; its path is a tuple of points."""
+
+    model_config = _FROZEN
+    path: tuple[Point, ...] | None = None
+
+
+class FrozenObject(WorldObject):
+    """An object whose fields cannot be set."""
+
+    model_config = _FROZEN
+    motion: FrozenTargetMotion | None = None
+
+
+class FrozenHerding(HerdingParams):
+    """Herding parameters that cannot be set."""
+
+    model_config = _FROZEN
+
+
+class FrozenWorld(World):
+    """A :class:`~lan2cb.world.model.World` that nothing can change: every model is frozen and
+    every list is a tuple. The sandbox worker hands only this copy to the library, so no code
+    unit can change the scene another unit's library calls see.
+
+    Example:
+        world = freeze_world(world); world.obstacles  # a tuple of frozen obstacles
+    """
+
+    model_config = _FROZEN
+    arena: FrozenArena
+    herding: FrozenHerding = Field(default_factory=FrozenHerding)
+    robots: tuple[FrozenRobot, ...] = Field(min_length=1)
+    objects: tuple[FrozenObject, ...] = ()
+    regions: tuple[FrozenRegion, ...] = ()
+    obstacles: tuple[FrozenObstacle, ...] = ()
+
+    @property
+    def forbidden_regions(self) -> tuple[Region, ...]:  # type: ignore[override]
+        return tuple(r for r in self.regions if r.forbidden)
+
+
+def freeze_world(world: World) -> FrozenWorld:
+    """A frozen copy of ``world`` (the world itself if it is frozen already).
+
+    Args:
+        world: a validated scene.
+
+    Returns:
+        An equal :class:`FrozenWorld`: frozen models, tuples instead of lists.
+
+    Example:
+        scene_world = freeze_world(world_from_data(data))
+    """
+    if isinstance(world, FrozenWorld):
+        return world
+    return FrozenWorld.model_validate(world.model_dump())
 
 
 class Scene:
     """The static part of the state, built once per worker from the trusted world.
 
     Args:
-        world: the validated scene.
+        world: the validated scene; the scene keeps a frozen copy (:func:`freeze_world`), which
+            is what the library receives for ``state.world``, and the views show its shapes.
 
     Example:
         state = StateView(Scene(world), dynamic_state)
@@ -39,6 +148,7 @@ class Scene:
     )  # fmt: skip
 
     def __init__(self, world: World) -> None:
+        world = freeze_world(world)
         a = world.arena
         self.world = world
         self.dt = float(world.dt)
@@ -168,7 +278,8 @@ class StateView(_Frozen):
         try:
             return self._by_id[robot_id]  # type: ignore[index]
         except (KeyError, TypeError):
-            raise KeyError(f"no robot with id {robot_id!r:.40}") from None
+            pass
+        raise KeyError(f"no robot with id {robot_id!r:.40}")  # no __context__
 
     def object(self, object_id: int) -> ObjectView:
         """The ObjectView with this id (KeyError if there is none).
@@ -181,7 +292,8 @@ class StateView(_Frozen):
         try:
             return self._objects_by_id[object_id]  # type: ignore[index]
         except (KeyError, TypeError):
-            raise KeyError(f"no object with id {object_id!r:.40}") from None
+            pass
+        raise KeyError(f"no object with id {object_id!r:.40}")  # no __context__
 
     def region(self, region_id: int) -> RegionView:
         """The RegionView with this id (KeyError if there is none).
@@ -192,7 +304,8 @@ class StateView(_Frozen):
         try:
             return self._scene.region_index[region_id]
         except (KeyError, TypeError):
-            raise KeyError(f"no region with id {region_id!r:.40}") from None
+            pass
+        raise KeyError(f"no region with id {region_id!r:.40}")  # no __context__
 
     def obstacle(self, obstacle_id: int) -> ObstacleView:
         """The ObstacleView with this id (KeyError if there is none).
@@ -203,7 +316,8 @@ class StateView(_Frozen):
         try:
             return self._scene.obstacle_index[obstacle_id]
         except (KeyError, TypeError):
-            raise KeyError(f"no obstacle with id {obstacle_id!r:.40}") from None
+            pass
+        raise KeyError(f"no obstacle with id {obstacle_id!r:.40}")  # no __context__
 
     @property
     def nodes(self) -> tuple[NodeView, ...]:

@@ -14,7 +14,7 @@ from pydantic import BaseModel
 from .allowed import make_builtins
 from .gate import check_unit
 from .library import LibObject, Namespace, math_namespace
-from .protocol import decode, encode_finite, encode_strict
+from .protocol import clean_text, decode, encode_finite, encode_strict
 
 MAX_RESULT_CHARS = 1_000_000
 """Longest JSON text of one return value."""
@@ -52,37 +52,49 @@ class UnitFault(Exception):
 class Timer:
     """The soft per-call budget, checked by a periodic ``SIGALRM`` during a batch of calls.
 
-    While a batch runs, the interval timer fires every quarter budget; the handler raises
-    :class:`BudgetExceeded` in the running unit once its call has lasted ``budget_s`` (so it
-    triggers between 1 and 1.25 budgets). Arming a call costs one clock read, no system call.
-    Pure-Python loops are interrupted; a long C-level call is not (the host's hard deadline is).
+    While a batch runs, the interval timer fires every ``period`` (a quarter of the shortest limit
+    a call of the batch can get); the handler raises :class:`BudgetExceeded` in the running unit
+    once its call has lasted its ``limit`` (at most ``budget_s``; less when the tick's budget is
+    used up, see :meth:`lan2cb.sandbox.worker.Worker.tick`). Arming a call costs one clock read, no
+    system call. Pure-Python loops are interrupted; a long C-level call is not (the host's hard
+    deadline is).
 
     Args:
         budget_s: the budget of one call, seconds.
+        tick_budget_s: the budget of all calls of one tick together, seconds (for messages).
 
     Example:
         timer.begin_batch(); timer.arm(); fn(); timer.disarm(); timer.end_batch()
     """
 
-    def __init__(self, budget_s: float) -> None:
+    def __init__(self, budget_s: float, tick_budget_s: float | None = None) -> None:
         self.budget_s = float(budget_s)
+        self.tick_budget_s = float(tick_budget_s or budget_s)
+        self.limit = self.budget_s
         self.started = 0.0
         signal.signal(signal.SIGALRM, self._fire)
 
     def _fire(self, signum: int, frame: object) -> None:
-        if self.started and time.monotonic() - self.started >= self.budget_s:
+        if self.started and time.monotonic() - self.started >= self.limit:
             raise BudgetExceeded
 
-    def begin_batch(self) -> None:
-        period = self.budget_s / 4
+    def begin_batch(self, period: float | None = None) -> None:
+        period = self.budget_s / 4 if period is None else max(float(period), 0.001)
         signal.setitimer(signal.ITIMER_REAL, period, period)
 
     def end_batch(self) -> None:
         self.started = 0.0
         signal.setitimer(signal.ITIMER_REAL, 0.0)
 
-    def arm(self) -> None:
+    def arm(self, limit: float | None = None) -> None:
+        """Start timing a call that may last ``limit`` seconds (default: the call budget)."""
+        self.limit = self.budget_s if limit is None else limit
         self.started = time.monotonic()
+
+    @property
+    def tick_limited(self) -> bool:
+        """True when the armed limit was cut below the call budget by the tick's budget."""
+        return self.limit < self.budget_s
 
     def disarm(self) -> None:
         self.started = 0.0
@@ -152,21 +164,29 @@ class Unit:
         self.fn = fn
 
     def call(self, state: Any, lib: Namespace, timer: Timer,
-             memory: dict[str, Any] | None = None) -> bytes:  # fmt: skip
+             memory: dict[str, Any] | None = None, limit: float | None = None) -> bytes:  # fmt: skip
         """Run the unit once; the JSON of ``{"ok": value}`` or of its error. ``memory`` replaces
-        the unit's own for a trial call (its real memory is then left alone)."""
-        outcome = self.run(state, lib, timer, memory)
-        if isinstance(outcome, bytes):
-            return outcome
-        return encode_strict(outcome)
+        the unit's own for a trial call (its real memory is then left alone); ``limit`` is the
+        call's time limit (default: the call budget).
+
+        Never raises: whatever goes wrong, also while encoding the result or the error, becomes
+        this call's error (values that cannot be encoded, lone surrogates in a message...)."""
+        try:
+            outcome = self.run(state, lib, timer, memory, limit)
+            if isinstance(outcome, bytes):
+                return outcome
+            return encode_error(outcome)
+        except BaseException as exc:  # nothing may escape a call
+            return _failure(exc)
 
     def run(self, state: Any, lib: Namespace, timer: Timer,
-            scratch: dict[str, Any] | None = None) -> bytes | dict[str, Any]:  # fmt: skip
+            scratch: dict[str, Any] | None = None,
+            limit: float | None = None) -> bytes | dict[str, Any]:  # fmt: skip
         """Run the unit once: the JSON of the success reply, or the error dict."""
         dry = scratch is not None
         memory = scratch if dry else self.memory.data
         try:
-            timer.arm()
+            timer.arm(limit)
             try:
                 if self.kind == "execute":
                     value = self.fn(state, lib, memory)
@@ -180,13 +200,18 @@ class Unit:
                 self.memory.saved = saved
             return b'{"ok":' + result + b"}"
         except BudgetExceeded as exc:
+            if timer.tick_limited:
+                return self.error(exc, "budget",
+                                  f"stopped after {timer.limit:.3g} s: the time budget of one tick "
+                                  f"({timer.tick_budget_s:g} s for all units together) was used up "
+                                  "and this call had had its share; do less work per call")  # fmt: skip
             return self.error(exc, "Timeout",
                               f"still running after {timer.budget_s:g} s (the time budget of one "
                               "call); avoid endless loops and do less work per call")  # fmt: skip
         except UnitFault as exc:
             if exc.kind == "bad_memory" and not dry:
                 self.memory.restore()
-            return {"error": exc.kind, "message": str(exc)[:MAX_MESSAGE_CHARS], "line": None,
+            return {"error": exc.kind, "message": _message(exc), "line": None,
                     "traceback": ""}  # fmt: skip
         except MemoryError as exc:
             return self.error(exc, "MemoryError", "out of memory (the sandbox memory limit)")
@@ -212,7 +237,12 @@ class Unit:
             elif isinstance(key, int) and not isinstance(key, bool):
                 raise UnitFault("bad_return", f"robot id {_describe(key)} is not a robot id")
             elif isinstance(key, bool | int | str):
-                key_json = encode_strict(key if isinstance(key, str | bool) else int(key))
+                try:
+                    key_json = encode_strict(key if isinstance(key, str | bool) else int(key))
+                except (TypeError, ValueError):
+                    raise UnitFault(
+                        "bad_return", f"robot id {_describe(key)} is not a robot id"
+                    ) from None
             else:
                 raise UnitFault("bad_return", f"robot ids must be ints, got {_describe(key)}")
             parts.append(b"[" + key_json + b"," + _command_json(key, cmd) + b"]")
@@ -236,8 +266,46 @@ class Unit:
             if 0 < lineno <= len(self.lines):
                 text.append("    " + self.lines[lineno - 1].strip())
         text.append(f"{kind}: {message}")
-        return {"error": kind, "message": message[:MAX_MESSAGE_CHARS], "line": line,
-                "traceback": "\n".join(text)[: 4 * MAX_MESSAGE_CHARS]}  # fmt: skip
+        return {"error": kind, "message": clean_text(message)[:MAX_MESSAGE_CHARS], "line": line,
+                "traceback": clean_text("\n".join(text))[: 4 * MAX_MESSAGE_CHARS]}  # fmt: skip
+
+
+def encode_error(error: dict[str, Any]) -> bytes:
+    """The JSON of an error entry, its texts made encodable first (never raises).
+
+    Args:
+        error: {"error", "message", "line", "traceback"}.
+
+    Returns:
+        The JSON bytes.
+
+    Example:
+        data = encode_error({"error": "ValueError", "message": chr(0xD800), "line": 2, "traceback": ""})
+    """
+    try:
+        line = error.get("line")
+        return encode_strict({
+            "error": clean_text(str(error.get("error") or "error"))[:100],
+            "message": clean_text(str(error.get("message", "")))[:MAX_MESSAGE_CHARS],
+            "line": line if type(line) is int and 0 <= line < 2**31 else None,
+            "traceback": clean_text(str(error.get("traceback", "")))[: 4 * MAX_MESSAGE_CHARS],
+        })  # fmt: skip
+    except BaseException as exc:
+        return _failure(exc)
+
+
+_FAILURE = (b'{"error":"error","message":"the result of this call could not be reported",'
+            b'"line":null,"traceback":""}')  # fmt: skip
+
+
+def _failure(exc: BaseException) -> bytes:
+    """The error entry of a call that failed while its own result or error was being reported."""
+    try:
+        name = clean_text(type(exc).__name__)[:100]
+        return encode_strict({"error": name, "message": "the result of this call could not be "
+                              f"reported ({name})", "line": None, "traceback": ""})  # fmt: skip
+    except BaseException:
+        return _FAILURE
 
 
 def check_memory(memory: Any) -> bytes:
@@ -343,7 +411,7 @@ def _message(exc: BaseException) -> str:
         text = str(exc)
     except Exception:
         text = ""
-    return (text or type(exc).__name__)[:MAX_MESSAGE_CHARS]
+    return clean_text(text or type(exc).__name__)[:MAX_MESSAGE_CHARS]
 
 
 def _unit_frames(tb: TracebackType | None, filename: str) -> list[tuple[int, str]]:

@@ -122,7 +122,19 @@ def _xy(point: Sequence[float], what: str = "point") -> Point:
         x, y = point
         return (float(x), float(y))
     except (TypeError, ValueError):
-        raise TypeError(f"{what} must be an (x, y) pair of numbers, got {point!r:.60}") from None
+        pass
+    # raised outside the handler: the error a unit catches has no __context__
+    raise TypeError(f"{what} must be an (x, y) pair of numbers, got {point!r:.60}")
+
+
+def read_only(what: str) -> AttributeError:
+    """The error for setting or deleting an attribute of a read-only object: its message only
+    (``name`` and ``obj`` are None, so the error never carries the object).
+
+    Example:
+        raise read_only("StateView")
+    """
+    return AttributeError(f"{what} is read-only", name=None, obj=None)
 
 
 class _Frozen:
@@ -131,10 +143,10 @@ class _Frozen:
     __slots__ = ()
 
     def __setattr__(self, name: str, value: object) -> None:
-        raise AttributeError(f"{type(self).__name__} is read-only")
+        raise read_only(type(self).__name__)
 
     def __delattr__(self, name: str) -> None:
-        raise AttributeError(f"{type(self).__name__} is read-only")
+        raise read_only(type(self).__name__)
 
 
 class ShapeView(_Frozen):

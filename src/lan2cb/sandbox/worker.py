@@ -18,6 +18,7 @@ import contextlib
 import mmap
 import os
 import sys
+import time
 import warnings
 from typing import Any
 
@@ -28,9 +29,9 @@ from ..world import world_from_data
 from .gate import GateError
 from .harden import harden
 from .library import build_lib
-from .protocol import PROGRESS_SIZE, decode, encode, encode_strict
+from .protocol import PROGRESS_SIZE, clean_text, decode, encode, encode_strict
 from .snapshot import Scene, StateView
-from .units import MAX_MESSAGE_CHARS, BudgetExceeded, Memory, Timer, Unit, UnitFault
+from .units import MAX_MESSAGE_CHARS, BudgetExceeded, Memory, Timer, Unit, UnitFault, encode_error
 
 with contextlib.suppress(ImportError, RuntimeError, OSError):
     # the seccomp binding must be imported (it runs ldconfig) before the worker is hardened
@@ -74,7 +75,9 @@ class Worker:
         self.world = world_from_data(init["world"])
         self.scene = Scene(self.world)
         self.lib, self.lib_errors = build_lib()
-        self.timer = Timer(float(init.get("call_budget_s", 0.05)))
+        self.call_budget_s = float(init.get("call_budget_s", 0.05))
+        self.tick_budget_s = float(init.get("tick_budget_s", 0.5))
+        self.timer = Timer(self.call_budget_s, self.tick_budget_s)
         self.units: dict[str, Unit] = {}
         self.memories: dict[str, Memory] = {}
         self.scratch: dict[str, dict[str, Any]] = {}
@@ -125,26 +128,47 @@ class Worker:
         return b'{"result":' + text + b"}\n"
 
     def tick(self, msg: dict[str, Any]) -> bytes:
+        """Run a batch of calls; the reply holds each call's entry and the seconds it took.
+
+        The tick's budget ``B`` (``tick_budget_s``) is shared by its ``n`` calls: call ``i``
+        may run ``min(call budget, max(B / n, B - elapsed))`` where ``elapsed`` is the time the
+        batch has taken before it. So a call always gets its fair share ``B / n`` and may use
+        what earlier calls left, and a batch lasts at most about ``2 B`` (``B``, then at most a
+        share per remaining call); a call stopped by this limit fails with error "budget"."""
         self.scratch.clear()
         state = StateView(self.scene, msg["state"])
-        parts = []
-        self.timer.begin_batch()
+        calls = msg["calls"]
+        budget = self.tick_budget_s
+        share = budget / max(len(calls), 1)
+        parts: list[bytes] = []
+        times: list[float] = []
+        clock = time.perf_counter
+        call_budget = self.call_budget_s
+        units = self.units
+        self.timer.begin_batch(min(call_budget, share) / 4)
+        start = now = clock()
         try:
-            self.run_calls(state, msg["calls"], parts)
+            for index, unit_id in enumerate(calls):
+                began = now
+                unit = units.get(unit_id)
+                if unit is None:
+                    parts.append(encode_error({"error": "unknown", "message": f"no unit {unit_id!r}",
+                                               "line": None, "traceback": ""}))  # fmt: skip
+                else:
+                    limit = budget - (began - start)  # what is left of the tick's budget
+                    if limit < share:
+                        limit = share
+                    if limit > call_budget:
+                        limit = call_budget
+                    self.progress.mark(index)
+                    parts.append(unit.call(state, self.lib, self.timer, limit=limit))
+                now = clock()
+                times.append(now - began)
         finally:
             self.timer.end_batch()
             self.progress.mark(-1)
-        return b'{"results":[' + b",".join(parts) + b"]}\n"
-
-    def run_calls(self, state: StateView, calls: list[str], parts: list[bytes]) -> None:
-        for index, unit_id in enumerate(calls):
-            unit = self.units.get(unit_id)
-            if unit is None:
-                parts.append(encode_strict({"error": "unknown", "message": f"no unit {unit_id!r}",
-                                            "line": None, "traceback": ""}))  # fmt: skip
-                continue
-            self.progress.mark(index)
-            parts.append(unit.call(state, self.lib, self.timer))
+        return (b'{"results":[' + b",".join(parts) + b'],"times":' + encode_strict(times)
+                + b"}\n")  # fmt: skip
 
     def load(self, msg: dict[str, Any]) -> bytes:
         unit_id, kind = str(msg["id"]), str(msg["kind"])
@@ -163,7 +187,7 @@ class Worker:
             problems = [{"line": p.line, "reason": p.reason} for p in exc.problems]
             return encode({"error": {"error": "gate", "problems": problems}})
         except (SyntaxError, ValueError, TypeError, UnitFault) as exc:
-            return encode({"error": {"error": "gate", "message": str(exc)[:MAX_MESSAGE_CHARS]}})
+            return encode({"error": {"error": "gate", "message": _text(exc)}})
         except (BudgetExceeded, MemoryError, RecursionError) as exc:
             return encode({"error": {"error": "load", "message": type(exc).__name__}})
         finally:
@@ -179,6 +203,20 @@ def _warm_up(scene: Scene) -> None:
         view.contains(view.centroid)
         view.distance((scene.arena.xmin, scene.arena.ymin))
         view.boundary_points(4)
+
+
+def _text(exc: BaseException) -> str:
+    """An exception's message, encodable and bounded (never raises)."""
+    try:
+        text = str(exc)
+    except Exception:
+        text = ""
+    return clean_text(text or type(exc).__name__)[:MAX_MESSAGE_CHARS]
+
+
+def _protocol_error(exc: BaseException) -> bytes:
+    message = f"{type(exc).__name__}: {_text(exc)}"[:MAX_MESSAGE_CHARS]
+    return encode({"error": {"error": "protocol", "message": clean_text(message)}})
 
 
 def _write_all(fd: int, data: bytes) -> None:
@@ -223,11 +261,12 @@ def main(argv: list[str] | None = None) -> int:
         if not line:
             return 0
         try:
-            reply = worker.handle(decode(line))
-        except (KeyError, ValueError, TypeError) as exc:
-            reply = encode(
-                {"error": {"error": "protocol", "message": f"{type(exc).__name__}: {exc}"}}
-            )
+            msg = decode(line)
+            if type(msg) is not dict:
+                raise TypeError("a message must be a JSON object")
+            reply = worker.handle(msg)
+        except (Exception, BudgetExceeded) as exc:  # one line answers every message
+            reply = _protocol_error(exc)
         _write_all(out_fd, reply)
 
 
