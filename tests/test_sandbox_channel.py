@@ -604,3 +604,29 @@ def _alive(pid: int | None) -> bool:
             return f.read().split()[2] != "Z"
     except FileNotFoundError:
         return False
+
+
+def test_a_run_with_a_hostile_unit_goes_on_and_writes_its_result_and_report(tmp_path) -> None:  # type: ignore[no-untyped-def]
+    """End to end: a unit raising a lone surrogate and one returning a huge integer are disabled
+    and recorded; the other units finish the mission; result.json and report.html are written."""
+    import json
+    from pathlib import Path
+
+    from lan2cb.mission import load_mission
+    from lan2cb.runtime.plan import Unit, load_plan
+    from lan2cb.runtime.runfolder import execute
+    from lan2cb.runtime.session import read_session
+
+    folder = Path(__file__).resolve().parent.parent / "examples" / "plans" / "visit_gather_enclose"
+    mission = load_mission(folder)
+    plan = load_plan(folder / "plan")
+    plan.add(Unit("node3.trigger", "trigger",
+                  "def trigger(state, memory):\n    raise ValueError(chr(0xD800))\n", 3))  # fmt: skip
+    plan.add(Unit("node4.trigger", "trigger",
+                  "def trigger(state, memory):\n    memory['n'] = 10 ** 5000\n    return False\n", 4))  # fmt: skip
+    outcome, record = execute(mission, plan, tmp_path / "run", gif=False)
+    assert outcome is not None and record["mission_finished"] is True
+    faults = [e for e in read_session(tmp_path / "run" / "session.jsonl") if e["event"] == "fault"]
+    assert {f["unit"] for f in faults} == {"node3.trigger", "node4.trigger"}
+    assert json.loads((tmp_path / "run" / "result.json").read_text())["faults"] == 2
+    assert (tmp_path / "run" / "report.html").is_file()
