@@ -40,7 +40,7 @@ class FakeReply:
     """One scripted reply: a completion, an HTTP error, or a fault."""
 
     text: str | None = "ok"
-    usage: tuple[int, ...] | None = (10, 5)  # (prompt, completion[, cached])
+    usage: tuple[Any, ...] | None = (10, 5)  # (prompt, completion[, cached]); any JSON values
     status: int = 200
     headers: dict[str, str] = field(default_factory=dict)
     fault: str | None = None  # "hang" | "drop" | "truncated"
@@ -81,7 +81,10 @@ def _completion(reply: FakeReply, body: dict[str, Any] | None, n: int) -> dict[s
         out["usage"] = {
             "prompt_tokens": prompt,
             "completion_tokens": completion,
-            "total_tokens": prompt + completion,
+            # a malformed count (a string, None) is sent as it is, as a buggy server would
+            "total_tokens": prompt + completion
+            if isinstance(prompt, int) and isinstance(completion, int)
+            else None,
             "prompt_tokens_details": {"cached_tokens": cached},
         }
     return out

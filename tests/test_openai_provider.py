@@ -319,3 +319,22 @@ def test_latency_is_measured_per_call(env: None, fake_openai: FakeOpenAI) -> Non
         clock=lambda: next(ticks),
     )
     assert provider.complete(_request()).latency_s == 2.5
+
+
+@pytest.mark.parametrize("usage", [("many", 5), (12, None), (-3, 4), ("12x", 1)])
+def test_malformed_usage_is_estimated_not_a_crash(
+    env: None, fake_openai: FakeOpenAI, sleeps: Sleeps, usage: tuple
+) -> None:
+    fake_openai.add_reply(text="a reply whose server miscounts", usage=usage)
+    request = _request()
+    response = _provider(fake_openai, sleeps).complete(request)
+    assert response.usage.estimated is True
+    assert response.usage == estimate_usage(request, response.text, "openai/gpt-4.1")
+
+
+def test_cached_tokens_never_exceed_the_prompt(
+    env: None, fake_openai: FakeOpenAI, sleeps: Sleeps
+) -> None:
+    fake_openai.add_reply(text="cached", usage=(100, 5, 500))
+    response = _provider(fake_openai, sleeps).complete(_request())
+    assert response.usage.input_tokens == 100 and response.usage.cached_input_tokens == 100

@@ -201,3 +201,26 @@ def test_budget_ends_the_run_cleanly(tmp_path: Path) -> None:
     record = result_of(tmp_path)
     assert record["stop_reason"] == "budget"
     assert "budget reached: 3 calls (--max-calls 3)" in record["message"]
+
+
+@pytest.mark.parametrize(
+    ("reply", "reason"),
+    [
+        ('{"tasks": [{"id": 1}, {"id": 2}], "dependencies": [{"task": 2, "after": 1}]}',
+         "after: must be a list of task ids, got 1"),
+        ('{"tasks": [{"id": 1}, {"id": 2}], "dependencies": [{"task": 2, "after": [[1, 2]]}]}',
+         "task ids must be integers, got [1, 2]"),
+        ('{"tasks": [{"id": 1}, "fly"], "dependencies": []}', "tasks[1]: each task must be an object"),
+        ('{"tasks": [{"id": 1}], "dependencies": [{"task": {"id": 1}, "after": [{"id": 1}]}]}',
+         'task ids must be integers, got {"id": 1}'),
+        ('{"tasks": [{"id": true}], "dependencies": []}', "integer 'id'"),
+        ('{"tasks": [{"id": 1}], "dependencies": "none"}', "dependencies: must be a list"),
+    ],
+)  # fmt: skip
+def test_odd_dependency_replies_become_repair_reasons(reply: str, reason: str) -> None:
+    from lan2cb.errors import ValidationError
+    from lan2cb.planner.analysis import parse_dependencies
+
+    with pytest.raises(ValidationError) as info:
+        parse_dependencies(reply)
+    assert reason in str(info.value)

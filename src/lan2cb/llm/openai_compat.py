@@ -194,18 +194,19 @@ class OpenAICompatProvider:
         )
 
     def _usage(self, raw: Any, request: Request, text: str) -> Usage:
-        prompt = getattr(raw, "prompt_tokens", None)
-        completion = getattr(raw, "completion_tokens", None)
+        prompt = _count(getattr(raw, "prompt_tokens", None))
+        completion = _count(getattr(raw, "completion_tokens", None))
         if (
             raw is None
             or prompt is None
             or completion is None
             or (prompt == completion == 0 and text)
         ):
-            return estimate_usage(request, text, self.model)  # no (or an all-zero) count
+            # no, malformed (e.g. "many") or all-zero counts: counted offline, marked estimated
+            return estimate_usage(request, text, self.model)
         details = getattr(raw, "prompt_tokens_details", None)
-        cached = getattr(details, "cached_tokens", None) or 0
-        return Usage(int(prompt), int(completion), estimated=False, cached_input_tokens=int(cached))
+        cached = _count(getattr(details, "cached_tokens", None)) or 0
+        return Usage(prompt, completion, estimated=False, cached_input_tokens=min(cached, prompt))
 
     def complete(self, request: Request) -> Response:
         """Send one request, retrying transient failures; see the module docstring.
@@ -248,3 +249,16 @@ class OpenAICompatProvider:
             if not failure.retryable or attempts > self.max_retries:
                 raise self._error(failure, attempts, request)
             self._sleep(self.backoff.delay(attempts, self._rng, failure.retry_after))
+
+
+def _count(value: Any) -> int | None:
+    """A token count from a server's usage field: a non-negative whole number, else None."""
+    if isinstance(value, bool):
+        return None
+    if isinstance(value, int):
+        return value if value >= 0 else None
+    if isinstance(value, float) and value.is_integer() and value >= 0:
+        return int(value)
+    if isinstance(value, str) and value.strip().isdigit():
+        return int(value.strip())
+    return None

@@ -74,36 +74,58 @@ def parse_assumptions(text: str) -> list[str]:
 
 def parse_dependencies(text: str) -> dict[str, Any]:
     """The dependency analysis JSON: ``{"tasks": [{"id", "description", ...}], "dependencies":
-    [{"task", "after"}]}``; raises ValidationError with precise reasons."""
+    [{"task", "after"}]}``; raises ValidationError with precise reasons (any shape a reply may
+    take is either accepted or described, never a crash)."""
     data = extract_object(text, lambda v: "tasks" in v, "the dependency analysis")
     problems: list[Problem] = []
     tasks = data.get("tasks")
     if not isinstance(tasks, list) or not tasks:
         problems.append(Problem("tasks", "must be a non-empty list of tasks"))
         tasks = []
-    ids = set()
+    ids: set[int] = set()
     for i, task in enumerate(tasks):
-        if not isinstance(task, dict) or not isinstance(task.get("id"), int):
-            problems.append(Problem(f"tasks[{i}]", "each task needs an integer 'id'"))
+        if not isinstance(task, dict) or not _is_id(task.get("id")):
+            problems.append(
+                Problem(f"tasks[{i}]", "each task must be an object with an integer 'id'")
+            )
             continue
         if task["id"] in ids:
             problems.append(Problem(f"tasks[{i}].id", f"duplicate task id {task['id']}"))
         ids.add(task["id"])
     edges = data.get("dependencies", [])
+    if edges is None:
+        edges = []
     if not isinstance(edges, list):
-        problems.append(Problem("dependencies", "must be a list"))
+        problems.append(Problem("dependencies", "must be a list of {task, after} objects"))
         edges = []
     for i, edge in enumerate(edges):
+        where = f"dependencies[{i}]"
         if not isinstance(edge, dict):
-            problems.append(Problem(f"dependencies[{i}]", "must be an object {task, after}"))
+            problems.append(Problem(where, "must be an object {task, after}"))
             continue
-        refs = [edge.get("task"), *(edge.get("after") or [])]
-        for ref in refs:
-            if ref not in ids:
-                problems.append(Problem(f"dependencies[{i}]", f"unknown task id {ref!r}"))
+        after = edge.get("after") or []
+        if not isinstance(after, list):
+            problems.append(
+                Problem(f"{where}.after", f"must be a list of task ids, got {_shown(after)}")
+            )
+            after = []
+        for ref in (edge.get("task"), *after):
+            if not _is_id(ref):
+                problems.append(Problem(where, f"task ids must be integers, got {_shown(ref)}"))
+            elif ref not in ids:
+                problems.append(Problem(where, f"unknown task id {ref!r}"))
     if problems:
         raise ValidationError(problems)
     return {"tasks": tasks, "dependencies": edges}
+
+
+def _is_id(value: Any) -> bool:
+    return isinstance(value, int) and not isinstance(value, bool)
+
+
+def _shown(value: Any) -> str:
+    text = json.dumps(value, default=str)
+    return text if len(text) <= 60 else text[:57] + "..."
 
 
 class MissionAnalyst:
