@@ -7,6 +7,7 @@ continues where it was. Its output goes through the safety shield before it reac
 from __future__ import annotations
 
 import math
+from collections.abc import Sequence
 from dataclasses import dataclass
 
 import numpy as np
@@ -59,7 +60,7 @@ class Controller:
         """True once a go-to or (non-looping) path command has arrived at its final point."""
         return self._tracks[robot_id].reached
 
-    def done_flags(self, positions: np.ndarray) -> list[bool]:
+    def done_flags(self, positions: Sequence[Sequence[float]]) -> list[bool]:
         """Per robot (world order): is its current command complete at ``positions`` (N, 2)?
 
         A go-to within its tolerance of the goal, a non-looping path on its last waypoint within
@@ -67,7 +68,7 @@ class Controller:
         """
         return [self.is_done(rid, positions[self._index[rid]]) for rid in self.robot_ids]
 
-    def is_done(self, robot_id: int, position: np.ndarray) -> bool:
+    def is_done(self, robot_id: int, position: Sequence[float]) -> bool:
         """Is ``robot_id``'s current command complete with the robot at ``position``?"""
         track = self._tracks[robot_id]
         cmd = track.command
@@ -82,12 +83,14 @@ class Controller:
             )
         return False
 
-    def stop(self, robot_id: int, position: np.ndarray) -> None:
-        """Stop ``robot_id``: a robot whose go-to or path is complete (within its tolerance)
-        settles on its final point; any other robot holds where it is."""
+    def stop(self, robot_id: int, positions: np.ndarray) -> None:
+        """Stop ``robot_id`` (robots at ``positions`` (N, 2), world order): a robot whose go-to or
+        path is complete (within its tolerance) settles on its final point; any other robot holds
+        where it is."""
         track = self._tracks[robot_id]
         cmd = track.command
-        if isinstance(cmd, GoTo | FollowPath) and self.is_done(robot_id, position):
+        done = self.is_done(robot_id, positions[self._index[robot_id]])
+        if isinstance(cmd, GoTo | FollowPath) and done:
             last = cmd if isinstance(cmd, GoTo) else cmd.waypoints[-1]
             goal = GoTo(x=last.x, y=last.y, speed=cmd.speed, tolerance=cmd.tolerance)
             if goal != cmd:

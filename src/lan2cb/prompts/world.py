@@ -10,7 +10,7 @@ from collections import defaultdict
 from typing import Any
 
 from ..behaviors.knowledge import render_compact
-from ..world.model import Shaped, World
+from ..world.model import Shaped, TargetMotion, World
 
 
 def _num(v: float) -> str:
@@ -81,22 +81,21 @@ def _separation(world: World) -> str:
     return f"min_separation {gap}: the safety shield keeps robot centres at least this far apart"
 
 
-def _path_end(motion: object) -> str:
-    if getattr(motion, "loop", False):
+def _path_end(motion: TargetMotion) -> str:
+    if motion.loop:
         return "looping (back to the first point after the last)"
-    if getattr(motion, "at_end", "reverse") == "stop":
+    if motion.at_end == "stop":
         return "stopping for good at the last point"
     return "turning back at each end (ping-pong)"
 
 
-def describe_now(world: World, state: dict[str, Any], *, coverage: bool = True) -> str:
+def describe_now(world: World, state: dict[str, Any]) -> str:
     """The situation mid-mission for prompts: the time, every robot's and moving object's
     position and, where the mission measures coverage, each region's coverage so far.
 
     Args:
         world: the scene (which objects move).
         state: the dynamic state (as the executive sends it to the sandbox).
-        coverage: include the coverage of regions.
 
     Returns:
         A few lines of text.
@@ -113,7 +112,7 @@ def describe_now(world: World, state: dict[str, Any], *, coverage: bool = True) 
     if objects:
         lines.append("object positions now: " + ", ".join(objects))
     cov = state.get("coverage") or {}
-    if coverage and cov:
+    if cov:
         lines.append("coverage so far: " + ", ".join(
             f"region {k} {100 * float(v):.0f}%" for k, v in sorted(cov.items(), key=lambda kv: int(kv[0]))
         ))  # fmt: skip

@@ -203,6 +203,10 @@ class Executive:
         self._event("deploy", unit=unit.unit_id, kind=unit.kind, node=unit.node, source=unit.source)
         return unit.unit_id
 
+    def _deploy_mission(self, unit: Unit) -> None:
+        self.mission_unit = unit
+        self._load(unit, None)
+
     def _start_ready(self) -> None:
         """Start every ready action that is not running yet and deploy its units."""
         fresh = [n for n in self.select_ready(self.tree) if n.idx not in self._running]
@@ -215,8 +219,7 @@ class Executive:
         mission = by_id.pop(MISSION_UNIT, None)
         if mission is not None and self.mission_unit is None:
             # an LLM source writes the mission unit together with the first actions' units
-            self.mission_unit = mission
-            self._load(mission, None)
+            self._deploy_mission(mission)
         for node in fresh:
             ids: dict[UnitKind, str | None] = {}
             for kind in ("execute", "trigger", "finished"):
@@ -237,9 +240,8 @@ class Executive:
             if uid is not None:
                 self.sandbox.unload(uid)
         positions = self.sim.robot_positions
-        index = {rid: i for i, rid in enumerate(self.sim.robot_ids)}
         for rid in deployed.node.robot_ids:
-            self.controller.stop(rid, positions[index[rid]])
+            self.controller.stop(rid, positions)
 
     def _sync_running(self) -> None:
         """Stop the deployed actions that the tree no longer has running."""
@@ -294,14 +296,13 @@ class Executive:
         done_since: float | None = None
         try:
             if self.mission_unit is not None:
-                self._load(self.mission_unit, None)
+                self._deploy_mission(self.mission_unit)
             self._tree_changed("initial")
             self._start_ready()
             write_mission = getattr(self.units, "mission_unit", None)
             if self.mission_unit is None and write_mission is not None:
                 # nothing was ready at the start: the mission unit is written on its own
-                self.mission_unit = write_mission(self.state(), self.tree)
-                self._load(self.mission_unit, None)
+                self._deploy_mission(write_mission(self.state(), self.tree))
             while self.sim.time < limit - 1e-9:
                 if wall_end is not None and time.monotonic() >= wall_end:
                     reason = "max_wall"

@@ -62,9 +62,7 @@ def dynamic_state(
     head = sim.robot_headings.tolist()
     opos = sim.object_positions.tolist()
     ovel = sim.object_velocities.tolist()
-    done = (
-        controller.done_flags(sim.robot_positions) if controller is not None else [True] * len(pos)
-    )
+    done = controller.done_flags(pos) if controller is not None else [True] * len(pos)
     return {
         "time": round(sim.time, 9),
         "robots": [

@@ -40,6 +40,7 @@ from ..behaviors.knowledge import SUBLIBRARIES, public_members
 from ..errors import AllocationError, CommandError, Lan2cbError, NoPathError, UnknownIdError
 from ..world.model import Obstacle, Region, Shaped, World
 from .allowed import CATCHABLE_EXCEPTIONS, math_members
+from .protocol import exception_text
 from .snapshot import StateView
 from .views import (
     ArenaView,
@@ -584,7 +585,7 @@ def clean_error(exc: BaseException) -> Exception:
         cls = next((c for c in cls.__mro__ if c in _SAME_CLASS), Exception)
     args = exc.args
     if cls is ValidationError or not all(type(a) in _PLAIN_TYPES for a in args):
-        args = (_text(exc),)
+        args = (exception_text(exc, MAX_ERROR_CHARS),)
     elif any(type(a) is str and len(a) > MAX_ERROR_CHARS for a in args):
         args = tuple(a[:MAX_ERROR_CHARS] if type(a) is str else a for a in args)
     if cls is AttributeError:
@@ -592,15 +593,6 @@ def clean_error(exc: BaseException) -> Exception:
     if cls is NameError:
         return NameError(*args, name=None)
     return cls(*args)
-
-
-def _text(exc: BaseException) -> str:
-    """``str(exc)`` cut to :data:`MAX_ERROR_CHARS`, or the class name if that fails or is empty."""
-    try:
-        text = str(exc)
-    except Exception:
-        text = ""
-    return text[:MAX_ERROR_CHARS] if type(text) is str and text else type(exc).__name__
 
 
 def _clean_or_retry(exc: Exception) -> Exception:

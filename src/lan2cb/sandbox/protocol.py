@@ -247,3 +247,24 @@ def finite_json(value: Any) -> bool:
         elif isinstance(v, list):
             stack.extend(v)
     return True
+
+
+def exception_text(exc: BaseException, limit: int) -> str:
+    """An exception's message, encodable (:func:`clean_text`) and at most ``limit`` characters; its
+    class name when the message is empty or ``str()`` fails. Never raises.
+
+    Args:
+        exc: any exception (generated code may raise anything, with any message).
+        limit: the most characters kept.
+
+    Returns:
+        The message.
+
+    Example:
+        message = exception_text(ValueError(chr(0xD800)), 2000)  # -> "\\ud800"
+    """
+    try:
+        text = str(exc)
+    except Exception:
+        text = ""
+    return clean_text(text or type(exc).__name__)[:limit]

@@ -14,7 +14,7 @@ from pydantic import BaseModel
 from .allowed import make_builtins
 from .gate import check_unit
 from .library import LibObject, Namespace, math_namespace
-from .protocol import clean_text, decode, encode_finite, encode_strict
+from .protocol import clean_text, decode, encode_finite, encode_strict, exception_text
 
 MAX_RESULT_CHARS = 1_000_000
 """Longest JSON text of one return value."""
@@ -407,11 +407,7 @@ def _describe(value: Any) -> str:
 
 
 def _message(exc: BaseException) -> str:
-    try:
-        text = str(exc)
-    except Exception:
-        text = ""
-    return clean_text(text or type(exc).__name__)[:MAX_MESSAGE_CHARS]
+    return exception_text(exc, MAX_MESSAGE_CHARS)
 
 
 def _unit_frames(tb: TracebackType | None, filename: str) -> list[tuple[int, str]]:

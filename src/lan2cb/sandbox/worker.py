@@ -29,9 +29,17 @@ from ..world import world_from_data
 from .gate import GateError
 from .harden import harden
 from .library import build_lib
-from .protocol import PROGRESS_SIZE, clean_text, decode, encode, encode_strict
+from .protocol import PROGRESS_SIZE, clean_text, decode, encode, encode_strict, exception_text
 from .snapshot import Scene, StateView
-from .units import MAX_MESSAGE_CHARS, BudgetExceeded, Memory, Timer, Unit, UnitFault, encode_error
+from .units import (
+    MAX_MESSAGE_CHARS,
+    BudgetExceeded,
+    Memory,
+    Timer,
+    Unit,
+    UnitFault,
+    encode_error,
+)
 
 with contextlib.suppress(ImportError, RuntimeError, OSError):
     # the seccomp binding must be imported (it runs ldconfig) before the worker is hardened
@@ -187,7 +195,9 @@ class Worker:
             problems = [{"line": p.line, "reason": p.reason} for p in exc.problems]
             return encode({"error": {"error": "gate", "problems": problems}})
         except (SyntaxError, ValueError, TypeError, UnitFault) as exc:
-            return encode({"error": {"error": "gate", "message": _text(exc)}})
+            return encode(
+                {"error": {"error": "gate", "message": exception_text(exc, MAX_MESSAGE_CHARS)}}
+            )
         except (BudgetExceeded, MemoryError, RecursionError) as exc:
             return encode({"error": {"error": "load", "message": type(exc).__name__}})
         finally:
@@ -205,17 +215,8 @@ def _warm_up(scene: Scene) -> None:
         view.boundary_points(4)
 
 
-def _text(exc: BaseException) -> str:
-    """An exception's message, encodable and bounded (never raises)."""
-    try:
-        text = str(exc)
-    except Exception:
-        text = ""
-    return clean_text(text or type(exc).__name__)[:MAX_MESSAGE_CHARS]
-
-
 def _protocol_error(exc: BaseException) -> bytes:
-    message = f"{type(exc).__name__}: {_text(exc)}"[:MAX_MESSAGE_CHARS]
+    message = f"{type(exc).__name__}: {exception_text(exc, MAX_MESSAGE_CHARS)}"[:MAX_MESSAGE_CHARS]
     return encode({"error": {"error": "protocol", "message": clean_text(message)}})
 
 
