@@ -252,6 +252,25 @@ def test_unknown_ids_and_points_outside_the_arena() -> None:
     ]
 
 
+def test_many_bad_ids_or_points_of_one_action_are_one_problem_each_kind() -> None:
+    many = action(
+        2,
+        "v",
+        [0, 0, 1, 1, *range(6, 1006)],
+        region_ids=[7, 8],
+        points=[[20, i] for i in range(50)],
+    )
+    assert tree_problems(composite("Sequence", 1, "m", many)) == [
+        "node 2 (task 'v'): unknown robot ids 6, 7, 8, 9, 10, 11, 12, 13, 14, 15, 16, 17 and 988 "
+        "more ids (robot ids in the world: 0, 1, 2, 3, 4, 5)",
+        "node 2 (task 'v'): robot ids 0, 1 are listed twice",
+        "node 2 (task 'v'): unknown region ids 7, 8 (region ids in the world: 0, 1, 2, 3)",
+        "node 2 (task 'v'): points 0 (20, 0), 1 (20, 1), 2 (20, 2), 3 (20, 3), 4 (20, 4), 5 (20, 5), "
+        "6 (20, 6), 7 (20, 7), 8 (20, 8), 9 (20, 9), 10 (20, 10), 11 (20, 11) and 38 more points "
+        "are outside the arena (x 0..12, y 0..8)",
+    ]
+
+
 def test_structure_checks_catch_trees_edited_in_code() -> None:
     tree = paper_tree()
     leaf = tree.find(3).model_copy()

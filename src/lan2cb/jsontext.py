@@ -1,4 +1,6 @@
-"""JSON objects inside LLM text: fenced blocks, prose around the object, precise errors."""
+"""JSON objects inside LLM text: fenced blocks, prose around the object, precise errors; and the
+pieces every reply model shares: integer ids (:func:`integer_id`) and readable problems of a pydantic
+error (:func:`reply_problems`)."""
 
 from __future__ import annotations
 
@@ -7,7 +9,11 @@ import re
 from collections.abc import Callable
 from typing import Any
 
+import pydantic
+from pydantic_core import PydanticCustomError
+
 from .errors import Problem, ValidationError
+from .world.io import problems_from_pydantic
 
 _FENCE = re.compile(r"```[ \t]*([A-Za-z0-9_-]*)[ \t]*\r?\n(.*?)(?:```|\Z)", re.DOTALL)
 
@@ -159,3 +165,101 @@ def extract_object(
         if isinstance(found, Problem):
             raise ValidationError([found])
     raise ValidationError([Problem("", "no JSON object found in the response")])
+
+
+# ---------------------------------------------------------------- ids and problems of replies
+
+ID_ERROR = "lan2cb_id"
+"""The pydantic error type of a value that is not an id (its message is shown verbatim)."""
+
+VERBATIM_ERRORS: frozenset[str] = frozenset({ID_ERROR, "lan2cb_reply"})
+"""Pydantic error types whose message already names the offending value."""
+
+_DIGITS = re.compile(r"\s*-?\d+\s*")
+
+
+def shown(value: Any, width: int = 60) -> str:
+    """``value`` as short JSON text for a message (``true``, ``[1, 2]``, ``{"id": 1}``).
+
+    Args:
+        value: any parsed JSON value.
+        width: longest text returned, characters (longer text ends with ``...``).
+
+    Returns:
+        The JSON text, cut to ``width``.
+
+    Example:
+        shown({"id": 1})  # -> '{"id": 1}'
+    """
+    try:
+        text = json.dumps(value, default=str, ensure_ascii=False)
+    except (TypeError, ValueError, RecursionError):
+        text = repr(value)
+    return text if len(text) <= width else text[: width - 3] + "..."
+
+
+def reply_error(reason: str) -> PydanticCustomError:
+    """A pydantic error whose message is ``reason`` as is (braces in it are not a template).
+
+    Args:
+        reason: the complete message, naming the offending value if useful.
+
+    Returns:
+        The error, to raise from a validator.
+
+    Example:
+        raise reply_error("must be a list of task ids, got 1")
+    """
+    return PydanticCustomError("lan2cb_reply", "{reason}", {"reason": reason})
+
+
+def integer_id(value: Any, message: str = "must be an integer id") -> int:
+    """``value`` as an integer id, with the one leniency the planner allows.
+
+    Accepted: a JSON integer, or a string of decimal digits (``"2"``: LLMs sometimes quote
+    numbers, and JSON object keys are always strings). Rejected: booleans (``true`` is not 1),
+    floats (even ``2.0``), ``null``, lists and objects.
+
+    Args:
+        value: the parsed JSON value.
+        message: the start of the message when it is rejected ("task ids must be integers").
+
+    Returns:
+        The id.
+
+    Raises:
+        PydanticCustomError: ``"<message>, got <value as JSON>"`` (type :data:`ID_ERROR`), for
+            use in pydantic validators.
+
+    Example:
+        integer_id("3")  # -> 3 ; integer_id(True) raises "must be an integer id, got true"
+    """
+    if isinstance(value, int) and not isinstance(value, bool):
+        return value
+    if isinstance(value, str) and _DIGITS.fullmatch(value):
+        return int(value)
+    raise PydanticCustomError(ID_ERROR, "{reason}", {"reason": f"{message}, got {shown(value)}"})
+
+
+def reply_problems(err: pydantic.ValidationError, prefix: str = "") -> list[Problem]:
+    """Problems of a pydantic error on a reply: as :func:`~lan2cb.world.io.problems_from_pydantic`,
+    but the messages of lan2cb's own validators (which already show the value) are kept as is.
+
+    Args:
+        err: the pydantic error.
+        prefix: a field path put before every path.
+
+    Returns:
+        One problem per error, each naming the field path and the reason.
+
+    Example:
+        except pydantic.ValidationError as err: raise ValidationError(reply_problems(err))
+    """
+    problems = problems_from_pydantic(err, prefix)
+    details = err.errors(include_url=False)
+    if len(details) != len(problems):  # not one problem per error: keep them as they are
+        return problems
+    return [
+        Problem(p.path, d["msg"], p.file) if d["type"] in VERBATIM_ERRORS else p
+        for d, p in zip(details, problems, strict=True)
+    ]

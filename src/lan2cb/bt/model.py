@@ -9,18 +9,24 @@ concurrency) are in :mod:`.checks`.
 Leniency for LLM output: ``null`` becomes the empty value (``""``, ``[]``, status ``Idle``); the text
 fields (``constraints``, ``trigger_condition``, ``finish_condition``, ``hints``) also accept a list of
 strings, joined with ``"; "``, and are always stored as one string; ``node_type``, ``status`` and
-``action_type`` are matched ignoring case (and ``-``/space for ``_`` in action types).
+``action_type`` are matched ignoring case (and ``-``/space for ``_`` in action types). Ids (``idx``,
+``robot_ids``, ``object_ids``, ``region_ids``) are :data:`Id` values: integers, or digit strings such
+as ``"2"``; ``true`` is not robot 1 and ``2.0`` is not an id.
 """
 
 from __future__ import annotations
 
 import json
 from collections.abc import Iterator
-from typing import Any, Literal
+from typing import Annotated, Any, Literal
 
-from pydantic import BaseModel, ConfigDict, Field, ValidationInfo, field_validator
+from pydantic import BaseModel, BeforeValidator, ConfigDict, Field, ValidationInfo, field_validator
 
+from ..jsontext import integer_id
 from ..world.model import Point
+
+Id = Annotated[int, BeforeValidator(integer_id)]
+"""An id in a tree: a JSON integer or a digit string (see :func:`lan2cb.jsontext.integer_id`)."""
 
 NodeType = Literal["Parallel", "Sequence", "Action"]
 Status = Literal["Idle", "Running", "Success", "Failure"]
@@ -43,6 +49,7 @@ __all__ = [
     "NODE_TYPES",
     "STATUSES",
     "ActionType",
+    "Id",
     "Node",
     "NodeType",
     "Status",
@@ -89,7 +96,7 @@ class Node(BaseModel):
 
     model_config = ConfigDict(extra="forbid")
 
-    idx: int = Field(description="Unique index of the node.")
+    idx: Id = Field(description="Unique index of the node.")
     node_type: NodeType = Field(description="Parallel | Sequence | Action.")
     task_name: str = Field(min_length=1, description="Concise task description of the node.")
     status: Status = Field(default="Idle", description="Idle | Running | Success | Failure.")
@@ -114,13 +121,13 @@ class Node(BaseModel):
         validate_default=True,
         description="Action nodes only: visit_points | follow_targets | herd.",
     )
-    robot_ids: list[int] = Field(
+    robot_ids: list[Id] = Field(
         default_factory=list, description="Action nodes only: ids of the robots it controls."
     )
-    object_ids: list[int] = Field(
+    object_ids: list[Id] = Field(
         default_factory=list, description="Action nodes only: ids of the related objects."
     )
-    region_ids: list[int] = Field(
+    region_ids: list[Id] = Field(
         default_factory=list, description="Action nodes only: ids of the related regions."
     )
     points: list[Point] = Field(

@@ -17,19 +17,23 @@ import pydantic
 
 from ..errors import Problem, ValidationError
 from ..files import read_text
-from ..jsontext import extract_object, json_error
-from ..world.io import problems_from_pydantic
+from ..jsontext import extract_object, json_error, reply_problems
 from .checks import check_structure
 from .model import Node
 
 MAX_DEPTH = 40
 """Deepest nesting of nodes accepted (the root is depth 1)."""
 
+MAX_NODES = 300
+"""Most nodes a tree may have. A larger tree is refused with one problem before the per-node
+checks (a mission of the dataset needs a handful; a thousand-node reply is a runaway answer)."""
+
 WRAPPER_KEYS: tuple[str, ...] = ("behavior_tree", "root", "tree")
 """Keys of a one-key wrapper object around the root node, as LLMs often write."""
 
 __all__ = [
     "MAX_DEPTH",
+    "MAX_NODES",
     "WRAPPER_KEYS",
     "load_tree",
     "parse_tree",
@@ -50,18 +54,22 @@ def _extract_object(text: str) -> dict[str, Any]:
     return extract_object(text, _tree_like, "the root node")
 
 
-def _depth(data: Any) -> int:
-    """Nesting depth of nodes in plain data (1 for a node without children)."""
-    best = 0
+def _size(data: Any) -> tuple[int, int]:
+    """Nesting depth (1 for a node without children) and number of nodes of plain data.
+
+    Stops counting once either passes its limit (:data:`MAX_DEPTH`, :data:`MAX_NODES`), so a
+    huge reply costs no more than the limits.
+    """
+    depth = count = 0
     stack: list[tuple[Any, int]] = [(data, 1)]
     while stack:
         node, d = stack.pop()
-        best = max(best, d)
-        if best > MAX_DEPTH:
-            return best
+        depth, count = max(depth, d), count + 1
+        if depth > MAX_DEPTH or count > MAX_NODES:
+            break
         if isinstance(node, dict) and isinstance(node.get("children"), list):
             stack.extend((c, d + 1) for c in node["children"])
-    return best
+    return depth, count
 
 
 def _with_hints(problems: list[Problem]) -> list[Problem]:
@@ -81,8 +89,9 @@ def tree_from_data(data: Any) -> Node:
     """Validate plain data (parsed JSON) into a behavior tree.
 
     A one-key wrapper ``{"behavior_tree": {...}}`` (or ``"root"``, ``"tree"``) around the root node
-    is removed first. Checks the node fields, the structure and unique ``idx`` values; checks
-    against a world are :func:`~lan2cb.bt.checks.check_tree`.
+    is removed first. Refuses a tree deeper than :data:`MAX_DEPTH` or larger than
+    :data:`MAX_NODES` with one problem; then checks the node fields, the structure and unique
+    ``idx`` values; checks against a world are :func:`~lan2cb.bt.checks.check_tree`.
 
     Args:
         data: the root node as a dict (JSON-like values).
@@ -115,15 +124,26 @@ def tree_from_data(data: Any) -> Node:
                 )
             ]
         )
-    depth = _depth(data)
+    depth, count = _size(data)
     if depth > MAX_DEPTH:
         raise ValidationError(
             [Problem("", f"the tree is nested more than {MAX_DEPTH} levels deep")]
         )
+    if count > MAX_NODES:
+        raise ValidationError(
+            [
+                Problem(
+                    "",
+                    f"the tree has more than {MAX_NODES} nodes; a mission needs far fewer: "
+                    "group robots into one action per task instead of one action per robot or "
+                    "point",
+                )
+            ]
+        )
     try:
         tree = Node.model_validate(data)
     except pydantic.ValidationError as err:
-        raise ValidationError(_with_hints(problems_from_pydantic(err))) from None
+        raise ValidationError(_with_hints(reply_problems(err))) from None
     problems = check_structure(tree)
     if problems:
         raise ValidationError(problems)

@@ -9,11 +9,12 @@ from dataclasses import dataclass, field
 from typing import Any
 
 from ..bt import Node, check_tree, parse_tree, render_text
+from ..bt.checks import check_runnable
 from ..errors import Problem, ValidationError
-from ..jsontext import extract_object
 from ..mission import Mission
 from ..prompts import describe_now, describe_world, expert_template
 from .dialogue import Dialogue
+from .replies import DependencyReply, check_dependencies, parse_reply
 
 
 @dataclass
@@ -74,58 +75,89 @@ def parse_assumptions(text: str) -> list[str]:
 
 def parse_dependencies(text: str) -> dict[str, Any]:
     """The dependency analysis JSON: ``{"tasks": [{"id", "description", ...}], "dependencies":
-    [{"task", "after"}]}``; raises ValidationError with precise reasons (any shape a reply may
-    take is either accepted or described, never a crash)."""
-    data = extract_object(text, lambda v: "tasks" in v, "the dependency analysis")
-    problems: list[Problem] = []
-    tasks = data.get("tasks")
-    if not isinstance(tasks, list) or not tasks:
-        problems.append(Problem("tasks", "must be a non-empty list of tasks"))
-        tasks = []
-    ids: set[int] = set()
-    for i, task in enumerate(tasks):
-        if not isinstance(task, dict) or not _is_id(task.get("id")):
-            problems.append(
-                Problem(f"tasks[{i}]", "each task must be an object with an integer 'id'")
-            )
-            continue
-        if task["id"] in ids:
-            problems.append(Problem(f"tasks[{i}].id", f"duplicate task id {task['id']}"))
-        ids.add(task["id"])
-    edges = data.get("dependencies", [])
-    if edges is None:
-        edges = []
-    if not isinstance(edges, list):
-        problems.append(Problem("dependencies", "must be a list of {task, after} objects"))
-        edges = []
-    for i, edge in enumerate(edges):
-        where = f"dependencies[{i}]"
-        if not isinstance(edge, dict):
-            problems.append(Problem(where, "must be an object {task, after}"))
-            continue
-        after = edge.get("after") or []
-        if not isinstance(after, list):
-            problems.append(
-                Problem(f"{where}.after", f"must be a list of task ids, got {_shown(after)}")
-            )
-            after = []
-        for ref in (edge.get("task"), *after):
-            if not _is_id(ref):
-                problems.append(Problem(where, f"task ids must be integers, got {_shown(ref)}"))
-            elif ref not in ids:
-                problems.append(Problem(where, f"unknown task id {ref!r}"))
+    [{"task", "after"}]}`` (see :class:`~lan2cb.planner.replies.DependencyReply`).
+
+    Any shape a reply may take is either accepted or described, never a crash: wrong types name
+    the field path and the value, then unknown or duplicate task ids and cycles are problems too.
+
+    Args:
+        text: the reply text.
+
+    Returns:
+        ``{"tasks": [...], "dependencies": [...]}``, ids as integers, other task fields as written.
+
+    Raises:
+        ValidationError: every problem found.
+
+    Example:
+        deps = parse_dependencies('{"tasks": [{"id": 1}], "dependencies": []}')
+    """
+    reply = parse_reply(DependencyReply, text, "tasks", "the dependency analysis")
+    problems = check_dependencies(reply)
     if problems:
         raise ValidationError(problems)
-    return {"tasks": tasks, "dependencies": edges}
+    return reply.to_data()
 
 
-def _is_id(value: Any) -> bool:
-    return isinstance(value, int) and not isinstance(value, bool)
+SECTIONS: tuple[tuple[str, re.Pattern[str]], ...] = tuple(
+    (
+        name,
+        re.compile(
+            rf"^[ ]{{0,3}}(?:#+[ \t]*)?(?:[*_]+[ \t]*)?{pattern}", re.IGNORECASE | re.MULTILINE
+        ),
+    )
+    for name, pattern in (
+        ("Tasks", r"(?:atomic[ \t]+)?tasks?\b"),
+        ("Dependencies", r"dependenc(?:y|ies)\b"),
+        ("Triggers", r"triggers?\b"),
+        ("Mission finish condition", r"(?:mission[ \t]+)?finish(?:ing)?[ \t]+conditions?\b"),
+        ("Assumptions", r"assumptions?\b"),
+    )
+)
+"""The section headings of the expert template a standardised mission must have (each at the
+start of a line indented by at most 3 spaces, in any case, optionally as a Markdown heading or
+in bold). The template's first
+line ("MISSION (standardised)") is a title, not required."""
 
 
-def _shown(value: Any) -> str:
-    text = json.dumps(value, default=str)
-    return text if len(text) <= 60 else text[:57] + "..."
+def missing_sections(text: str) -> list[str]:
+    """The expert template's sections that ``text`` lacks (see :data:`SECTIONS`).
+
+    Args:
+        text: a standardised mission.
+
+    Returns:
+        The names of the missing sections, in template order; empty when all are there.
+
+    Example:
+        missing_sections("Tasks:\n[1] ...")  # -> ["Dependencies", "Triggers", ...]
+    """
+    return [name for name, heading in SECTIONS if not heading.search(text)]
+
+
+def accept_standardised(text: str) -> str:
+    """The standardised mission, once it has the template's sections and numbered tasks.
+
+    Raises:
+        ValidationError: one problem listing the missing sections, one if the tasks are not
+            numbered ``[1], [2], ...``.
+    """
+    problems = []
+    missing = missing_sections(text)
+    if missing:
+        problems.append(
+            Problem(
+                "",
+                f"the standardised mission lacks the template's section(s) {', '.join(missing)}; "
+                "write every section of the template, each under its own heading (write 'none' "
+                "in a section that has nothing)",
+            )
+        )
+    if "[1]" not in text:
+        problems.append(Problem("", "the tasks must be numbered [1], [2], ... as in the template"))
+    if problems:
+        raise ValidationError(problems)
+    return text.strip()
 
 
 class MissionAnalyst:
@@ -155,25 +187,20 @@ class MissionAnalyst:
             world=self.world_text,
             mission=self.mission.description,
         )
-
-        def accept(text: str) -> str:
-            if "[1]" not in text:
-                raise ValidationError(
-                    [Problem("", "the tasks must be numbered [1], [2], ... as in the template")]
-                )
-            return text.strip()
-
-        return self._ask("standardise", user, accept)
+        return self._ask("standardise", user, accept_standardised)
 
     def dependencies(self, mission_text: str) -> dict[str, Any]:
+        """The dependency analysis of the (standardised) mission."""
         user = self.dialogue.prompts.render(
             "dependencies", world=self.world_text, mission=mission_text
         )
         return self._ask("dependencies", user, parse_dependencies)
 
     def accept_tree(self, text: str) -> Node:
+        """The tree in an LLM reply (tree and replan stages), checked against the world; a tree
+        with no action left to run is refused too."""
         tree = parse_tree(text)
-        problems = check_tree(tree, self.mission.world)
+        problems = check_tree(tree, self.mission.world) or check_runnable(tree)
         if problems:
             raise ValidationError(problems)
         return tree

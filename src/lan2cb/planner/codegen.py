@@ -1,7 +1,10 @@
 """Code generation: the mission-finish unit once, and the execute / trigger / finished units of the
 actions that become ready. Every unit passes the gate and a dry run on the current state in the
 sandbox before it is deployed; a failure goes back to the LLM (gate message or traceback), with a
-bounded number of repairs, and counts as an error."""
+bounded number of repairs, and counts as an error. A reply cut off at the output limit is not used
+(one error, and a repair asking for a shorter reply); when the repairs are spent, the message keeps
+each failing unit's cause on one line (``node1.execute: running it on the current state failed:
+ZeroDivisionError: division by zero (line 3)``)."""
 
 from __future__ import annotations
 
@@ -19,7 +22,7 @@ from ..runtime.plan import MISSION_UNIT, Unit, unit_id
 from ..sandbox import GateError, Sandbox
 from ..sandbox.dialect import allowed_python
 from ..world import World
-from .dialogue import Dialogue, RepairFailed
+from .dialogue import CUT_OFF, Dialogue, RepairFailed, bounded_list, clip, is_truncated
 
 _BLOCK = re.compile(r"```[ \t]*(?:python|py)?[ \t]*\r?\n(.*?)```", re.DOTALL | re.IGNORECASE)
 _HEADER = re.compile(
@@ -32,6 +35,24 @@ NODE_FIELDS = ("idx", "action_type", "robot_ids", "object_ids", "region_ids", "p
 in the tree the same prompt shows (with details), so they are not repeated."""
 
 
+MAX_CAUSE_CHARS = 300
+"""Longest cause of one unit in the message of a code stage that gave up, characters."""
+
+MAX_UNIT_CHARS = 6000
+"""Longest repair text of one failing unit (its source and problem), characters."""
+
+
+@dataclass(frozen=True)
+class Failure:
+    """Why a code unit was not accepted: the repair text, and its cause on one line."""
+
+    text: str
+    cause: str
+
+    def __bool__(self) -> bool:
+        return bool(self.text)
+
+
 @dataclass(frozen=True)
 class Block:
     """One code block of a reply: the node and kind it claims, and its source."""
@@ -39,6 +60,11 @@ class Block:
     node: int | None
     kind: str
     source: str
+
+
+def _one_line(text: str) -> str:
+    """``text`` with every run of whitespace (newlines too) as one space."""
+    return " ".join(text.split())
 
 
 def code_blocks(text: str) -> list[Block]:
@@ -100,17 +126,27 @@ class CodeGenerator:
     # -- checking ----------------------------------------------------------------------------
     def check(self, unit: Unit, state: dict[str, Any], robot_ids: list[int] | None) -> str:
         """Gate, load and dry-run ``unit``; the problem text, or "" when it is fine (left loaded)."""
+        return self._check(unit, state, robot_ids).text
+
+    def _check(self, unit: Unit, state: dict[str, Any], robot_ids: list[int] | None) -> Failure:
+        """:meth:`check`, with the one-line cause kept for a give-up message."""
         try:
             self.sandbox.load(
                 unit.unit_id, unit.kind, unit.source, robot_ids, memory_group=unit.memory_group
             )
         except GateError as exc:
-            return f"the code was rejected before running:\n{exc}"
+            head = "the code was rejected before running"
+            return Failure(
+                f"{head}:\n{exc}", _one_line(f"{head}: {'; '.join(str(exc).splitlines())}")
+            )
         result = self.sandbox.dry_run(unit.unit_id, state)
         if not result.ok:
             self.sandbox.unload(unit.unit_id)
-            return f"running it on the current state failed:\n{result.describe()}"
-        return ""
+            head = "running it on the current state failed"
+            error = f"{result.error}: {result.message}" if result.error else result.message
+            where = f" (line {result.line})" if result.line else ""
+            return Failure(f"{head}:\n{result.describe()}", _one_line(f"{head}: {error}{where}"))
+        return Failure("", "")
 
     # -- the mission unit ---------------------------------------------------------------------
     def mission_unit(self, state: dict[str, Any], tree: Node) -> Unit:
@@ -183,16 +219,19 @@ class CodeGenerator:
     ) -> dict[str, Unit]:
         robots = {unit_id(n, k): r for n, k, r in wanted}  # type: ignore[arg-type]
         good: dict[str, Unit] = {}
-        bad: dict[str, tuple[str, str]] = {}
+        bad: dict[str, tuple[str, Failure]] = {}
         history = self.dialogue.messages(system, user)
         nodes = {n for n, _, _ in wanted if n is not None}
         single = next(iter(nodes)) if len(nodes) == 1 else None
         for attempt in range(self.dialogue.max_repairs + 1):
             request = Request(stage if attempt == 0 else f"repair_{stage}", tuple(history),
                               meta={**(meta or {}), "attempt": attempt})  # fmt: skip
-            text = self.dialogue.llm.complete(request).text
+            response = self.dialogue.llm.complete(request)
+            text = response.text
+            cut = is_truncated(response)
             # execute first: the trials of a node's conditions see what its execute stored
-            for block in sorted(code_blocks(text), key=lambda b: KIND_ORDER.index(b.kind)):
+            blocks = [] if cut else code_blocks(text)
+            for block in sorted(blocks, key=lambda b: KIND_ORDER.index(b.kind)):
                 node = block.node if block.node is not None else single
                 if block.kind == "mission_finished":
                     node = None
@@ -200,28 +239,43 @@ class CodeGenerator:
                 if uid not in robots or uid in good:
                     continue
                 unit = Unit(uid, block.kind, block.source, node)  # type: ignore[arg-type]
-                problem = self.check(unit, state, robots[uid])
-                if problem:
-                    bad[uid] = (block.source, problem)
+                failure = self._check(unit, state, robots[uid])
+                if failure:
+                    bad[uid] = (block.source, failure)
                 else:
                     good[uid] = unit
                     bad.pop(uid, None)
             for uid in robots:
-                if uid not in good and uid not in bad:
-                    bad[uid] = ("", "this unit is missing from the reply")
+                if uid not in good and (cut or uid not in bad):
+                    why = CUT_OFF if cut else "this unit is missing from the reply"
+                    source = bad[uid][0] if uid in bad else ""
+                    bad[uid] = (source, Failure(why, why))
             if not bad:
                 return good
-            self.dialogue.stats.errors += len(bad)
+            # a cut-off reply is one bad answer; otherwise each failing unit counts
+            self.dialogue.stats.errors += 1 if cut else len(bad)
             if attempt == self.dialogue.max_repairs:
-                details = "; ".join(
-                    f"{uid}: {why.splitlines()[0]}" for uid, (_, why) in bad.items()
+                details = bounded_list(
+                    [f"{uid}: {clip(f.cause, MAX_CAUSE_CHARS)}" for uid, (_, f) in bad.items()],
+                    item_chars=MAX_CAUSE_CHARS + 40,
+                    separator="; ",
+                    noun="failing units",
                 )
                 raise RepairFailed(
                     f"{stage}: code still failing after {attempt} repairs: {details}"
                 )
             self.dialogue.stats.repairs += 1
-            feedback = "\n\n".join(
-                self._repair_text(uid, src, why) for uid, (src, why) in bad.items()
-            )
+            if cut:
+                feedback = self.dialogue.prompts.render(
+                    "repair",
+                    errors=f"{CUT_OFF}. The units still needed: {', '.join(bad)}.",
+                )
+            else:
+                feedback = bounded_list(
+                    [self._repair_text(uid, src, f.text) for uid, (src, f) in bad.items()],
+                    item_chars=MAX_UNIT_CHARS,
+                    separator="\n\n",
+                    noun="failing units (fix the ones above first)",
+                )
             history += [Message("assistant", text), Message("user", feedback)]
         raise Lan2cbError("unreachable")

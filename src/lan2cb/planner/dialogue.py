@@ -1,16 +1,42 @@
-"""Talking to the LLM: requests built from the prompt book, repair rounds, error counting."""
+"""Talking to the LLM: requests built from the prompt book, repair rounds, error counting.
+
+Every repair prompt is bounded, in one place (:func:`bounded_list`, :func:`clip`): at most
+:data:`MAX_PROBLEMS` problems (then a line "... and K more problems"), each at most
+:data:`MAX_PROBLEM_CHARS` characters, the whole at most :data:`MAX_REPAIR_CHARS`. A reply the
+provider cut off at its output limit (``finish_reason`` "length") is never accepted: it becomes a
+repair round asking for a shorter, complete answer (:data:`CUT_OFF`).
+"""
 
 from __future__ import annotations
 
-from collections.abc import Callable
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 from typing import Any, TypeVar
 
-from ..errors import Lan2cbError
-from ..llm import Message, Provider, Request
+from ..errors import Lan2cbError, Problem, ValidationError
+from ..llm import Message, Provider, Request, Response
 from ..prompts import PromptBook
 
 T = TypeVar("T")
+
+MAX_PROBLEMS = 30
+"""Most problems one repair prompt lists; the rest are counted."""
+
+MAX_PROBLEM_CHARS = 500
+"""Longest text of one listed problem, characters."""
+
+MAX_REPAIR_CHARS = 20_000
+"""Longest problem text of one repair prompt (or give-up message), characters."""
+
+TRUNCATED = frozenset({"length", "max_tokens"})
+"""``finish_reason`` values of a reply cut off at the output limit."""
+
+CUT_OFF = (
+    "your reply was cut off at the output limit (finish_reason 'length') before it was "
+    "complete, so none of it was used; reply again with a shorter, complete answer: no "
+    "explanations, only what was asked"
+)
+"""The problem of a truncated reply."""
 
 
 @dataclass
@@ -24,6 +50,91 @@ class PlannerStats:
 
 class RepairFailed(Lan2cbError):
     """The LLM's answer was still wrong after the allowed repairs."""
+
+
+def clip(text: str, limit: int) -> str:
+    """``text`` cut to about ``limit`` characters, saying how much was cut.
+
+    Args:
+        text: any text.
+        limit: the longest text kept, characters.
+
+    Returns:
+        ``text`` itself when short enough, else its start and "... (N more characters)".
+
+    Example:
+        clip("x" * 1000, 100)  # -> 100 x's and " ... (900 more characters)"
+    """
+    if len(text) <= limit:
+        return text
+    return f"{text[:limit].rstrip()} ... ({len(text) - limit} more characters)"
+
+
+def bounded_list(
+    items: Sequence[str],
+    *,
+    max_items: int = MAX_PROBLEMS,
+    item_chars: int = MAX_PROBLEM_CHARS,
+    max_chars: int = MAX_REPAIR_CHARS,
+    separator: str = "\n",
+    noun: str = "problems",
+) -> str:
+    """Items joined into one bounded text: the first ``max_items`` (each clipped to
+    ``item_chars``, fewer if the text would pass ``max_chars``), then "... and K more <noun>".
+
+    Args:
+        items: the texts (problems, failed code units).
+        max_items: most items listed.
+        item_chars: longest text of one item, characters.
+        max_chars: longest text of the listed items together, characters.
+        separator: what goes between items.
+        noun: what the items are, for the last line.
+
+    Returns:
+        The text; it is at most about ``max_chars`` plus the last line long.
+
+    Example:
+        bounded_list([f"problem {i}" for i in range(100)])  # 30 lines + "... and 70 more problems"
+    """
+    out: list[str] = []
+    size = 0
+    for item in items[:max_items]:
+        item = clip(item, item_chars)
+        if out and size + len(item) > max_chars:
+            break
+        out.append(clip(item, max_chars))
+        size += len(out[-1]) + len(separator)
+    left = len(items) - len(out)
+    if left:
+        out.append(f"... and {left} more {noun}")
+    return separator.join(out)
+
+
+def problem_lines(error: Lan2cbError) -> list[str]:
+    """The problems of an error, one text each (a ValidationError's problems, else its lines)."""
+    if isinstance(error, ValidationError):
+        return [str(p) for p in error.problems]
+    return [line for line in str(error).splitlines() if line.strip()] or [str(error)]
+
+
+def problem_text(error: Lan2cbError) -> str:
+    """The problems of ``error`` as bounded repair text (see :func:`bounded_list`).
+
+    Args:
+        error: what :meth:`Dialogue.ask`'s ``accept`` raised.
+
+    Returns:
+        At most :data:`MAX_PROBLEMS` problem lines and "... and K more problems".
+
+    Example:
+        prompt = problem_text(ValidationError(problems))
+    """
+    return bounded_list(problem_lines(error))
+
+
+def is_truncated(response: Response) -> bool:
+    """True when the provider says it stopped at its output limit."""
+    return (response.finish_reason or "").lower() in TRUNCATED
 
 
 class Dialogue:
@@ -60,8 +171,14 @@ class Dialogue:
     ) -> T:
         """Ask, and repair until ``accept(text)`` returns a value instead of raising.
 
-        ``accept`` raises a :class:`Lan2cbError` describing what is wrong; that text (or what
-        ``repair`` makes of it) goes back to the LLM as the next user message.
+        ``accept`` raises a :class:`Lan2cbError` describing what is wrong; that text, bounded by
+        :func:`problem_text` (or what ``repair`` makes of it, clipped to
+        :data:`MAX_REPAIR_CHARS`), goes back to the LLM as the next user message. A reply cut
+        off at the output limit is not given to ``accept``: its problem is :data:`CUT_OFF`.
+        Each bad reply counts as an error, each repair request as a repair.
+
+        Raises:
+            RepairFailed: still wrong after ``max_repairs`` repairs (the last problems, bounded).
         """
         history = list(messages)
         for attempt in range(self.max_repairs + 1):
@@ -71,20 +188,24 @@ class Dialogue:
                 json_schema=schema,
                 meta={**(meta or {}), "attempt": attempt},
             )
-            text = self.llm.complete(request).text
+            response = self.llm.complete(request)
+            text = response.text
             try:
+                if is_truncated(response):
+                    raise ValidationError([Problem("", CUT_OFF)])
                 return accept(text)
             except Lan2cbError as problem:
                 self.stats.errors += 1
                 if attempt == self.max_repairs:
                     raise RepairFailed(
-                        f"{stage}: still wrong after {self.max_repairs} repairs: {problem}"
+                        f"{stage}: still wrong after {self.max_repairs} repairs: "
+                        f"{problem_text(problem)}"
                     ) from None
                 self.stats.repairs += 1
                 feedback = (
-                    repair(text, problem)
+                    clip(repair(text, problem), MAX_REPAIR_CHARS)
                     if repair
-                    else self.prompts.render("repair", errors=str(problem))
+                    else self.prompts.render("repair", errors=problem_text(problem))
                 )
                 history += [Message("assistant", text), Message("user", feedback)]
         raise AssertionError("unreachable")
