@@ -14,19 +14,28 @@ fault injection per reply, and records every request it received::
 
 Faults: ``hang`` (sleep ``seconds`` before answering; ends early when the server closes),
 ``drop`` (close the socket without any response), ``truncated`` (a 200 whose JSON body is cut in
-half, with a matching Content-Length). A reply with ``usage=None`` has no ``usage`` field. When the
-queue is empty the server answers HTTP 500 "fake server: no reply scripted". Tests import the
-``fake_openai`` fixture explicitly: ``from fake_openai import fake_openai``.
+half, with a matching Content-Length), ``trickle`` (send the status line and headers at once,
+then the body one byte every ``interval`` seconds: ``seconds / interval`` leading spaces, then the
+JSON completion, so a client patient enough gets a valid reply after ``seconds``) and ``silent``
+(read the request, then never answer for ``seconds``, then close). ``trickle`` and ``silent`` stop
+as soon as the client goes away or the server closes. A reply with ``usage=None`` has no
+``usage`` field; ``content=`` sends any JSON value as ``choices[0].message.content`` (e.g. a list
+of parts ``[{"type": "text", "text": "..."}]``) instead of ``text``. When the queue is empty the
+server answers HTTP 500 "fake server: no reply scripted". Tests import the ``fake_openai``
+fixture explicitly: ``from fake_openai import fake_openai``.
 """
 
 from __future__ import annotations
 
 import contextlib
 import json
+import math
+import select
 import socket
 import threading
+import time
 from collections import deque
-from collections.abc import Iterator
+from collections.abc import Callable, Iterator
 from dataclasses import dataclass, field
 from http.server import BaseHTTPRequestHandler, ThreadingHTTPServer
 from typing import Any
@@ -43,12 +52,17 @@ class FakeReply:
     usage: tuple[Any, ...] | None = (10, 5)  # (prompt, completion[, cached]); any JSON values
     status: int = 200
     headers: dict[str, str] = field(default_factory=dict)
-    fault: str | None = None  # "hang" | "drop" | "truncated"
+    fault: str | None = None  # one of FAULTS
     seconds: float = 2.0
+    interval: float = 0.2  # trickle: seconds between two bytes
+    content: Any = None  # raw JSON for message.content (overrides text) when not None
     message: str | None = None
     echo_auth: bool = False
     finish_reason: str = "stop"
     model: str | None = None
+
+
+FAULTS = ("hang", "drop", "truncated", "trickle", "silent")
 
 
 @dataclass(frozen=True)
@@ -70,7 +84,10 @@ def _completion(reply: FakeReply, body: dict[str, Any] | None, n: int) -> dict[s
         "choices": [
             {
                 "index": 0,
-                "message": {"role": "assistant", "content": reply.text},
+                "message": {
+                    "role": "assistant",
+                    "content": reply.text if reply.content is None else reply.content,
+                },
                 "finish_reason": reply.finish_reason,
             }
         ],
@@ -132,6 +149,15 @@ class _Handler(BaseHTTPRequestHandler):
             data = json.dumps(_completion(reply, body, n)).encode()
             self._raw(200, data[: len(data) // 2], reply.headers)
             return
+        if reply.fault == "trickle":
+            self._trickle(reply, json.dumps(_completion(reply, body, n)).encode())
+            return
+        if reply.fault == "silent":
+            self.close_connection = True
+            self._client_gone(reply.seconds)
+            with contextlib.suppress(OSError):
+                self.connection.shutdown(socket.SHUT_RDWR)
+            return
         if reply.status != 200:
             message = reply.message or f"fake error {reply.status}"
             if reply.echo_auth:
@@ -141,6 +167,44 @@ class _Handler(BaseHTTPRequestHandler):
             self._json(reply.status, err, reply.headers)
             return
         self._json(200, _completion(reply, body, n), reply.headers)
+
+    def _client_gone(self, seconds: float) -> bool:
+        """Wait up to ``seconds``; True as soon as the client has closed its end (or the server
+        is closing)."""
+        end = time.monotonic() + seconds
+        closing = self.server.fake._closing
+        while not closing.is_set():
+            left = end - time.monotonic()
+            if left <= 0:
+                return False
+            try:
+                readable, _, _ = select.select([self.connection], [], [], min(left, 0.05))
+                if readable and not self.connection.recv(1, socket.MSG_PEEK):
+                    return True
+            except OSError:
+                return True
+        return True
+
+    def _trickle(self, reply: FakeReply, data: bytes) -> None:
+        """Headers at once, then one byte per ``reply.interval`` seconds (see the module doc)."""
+        self.close_connection = True
+        pad = b" " * max(1, math.ceil(reply.seconds / reply.interval))
+        body = pad + data
+        try:
+            self.send_response(200)
+            self.send_header("Content-Type", "application/json")
+            self.send_header("Content-Length", str(len(body)))
+            self.end_headers()
+            self.wfile.flush()
+            for i in range(len(pad)):
+                self.wfile.write(body[i : i + 1])
+                self.wfile.flush()
+                if self._client_gone(reply.interval):
+                    return
+            self.wfile.write(data)
+            self.wfile.flush()
+        except OSError:
+            return
 
     def _json(self, status: int, data: Any, headers: dict[str, str] | None = None) -> None:
         self._raw(status, json.dumps(data).encode(), headers or {})
@@ -174,6 +238,8 @@ class FakeOpenAI:
     def __init__(self) -> None:
         self.requests: list[FakeRequest] = []
         self._queue: deque[FakeReply] = deque()
+        # when set, chooses the reply to each request instead of the queue (None: HTTP 500)
+        self.responder: Callable[[FakeRequest], FakeReply | None] | None = None
         self._lock = threading.Lock()
         self._closing = threading.Event()
         self._server: _Server | None = None
@@ -211,11 +277,16 @@ class FakeOpenAI:
             FakeReply(status=status, message=message, headers=h, echo_auth=echo_auth)
         )
 
-    def add_fault(self, fault: str, *, seconds: float = 2.0, text: str = "late") -> None:
-        """Queue a fault: ``hang`` (for ``seconds``), ``drop`` or ``truncated``."""
-        if fault not in ("hang", "drop", "truncated"):
+    def add_fault(
+        self, fault: str, *, seconds: float = 2.0, text: str = "late", interval: float = 0.2
+    ) -> None:
+        """Queue a fault: ``hang`` (for ``seconds``), ``drop``, ``truncated``, ``trickle`` (a byte
+        every ``interval`` s for ``seconds``, then the reply) or ``silent`` (for ``seconds``)."""
+        if fault not in FAULTS:
             raise ValueError(f"unknown fault {fault!r}")
-        self._queue.append(FakeReply(fault=fault, seconds=seconds, text=text))
+        if interval <= 0:
+            raise ValueError("interval must be > 0")
+        self._queue.append(FakeReply(fault=fault, seconds=seconds, text=text, interval=interval))
 
     @property
     def pending(self) -> int:
@@ -226,6 +297,8 @@ class FakeOpenAI:
         with self._lock:
             self.requests.append(request)
             n = len(self.requests)
+            if self.responder is not None:
+                return self.responder(request), n
             return (self._queue.popleft() if self._queue else None), n
 
     def __enter__(self) -> FakeOpenAI:

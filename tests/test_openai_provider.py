@@ -151,7 +151,8 @@ def test_retry_after_is_honoured_then_backoff_grows(
     fake_openai.add_error(500)
     fake_openai.add_error(429, "way too fast", retry_after="3600")
     fake_openai.add_reply(text="finally")
-    response = _provider(fake_openai, sleeps).complete(_request())
+    # a total budget longer than the server's 3600 s: the wait is capped, not refused
+    response = _provider(fake_openai, sleeps, total_timeout_s=7200).complete(_request())
     assert response.text == "finally"
     assert len(fake_openai.requests) == 5
     assert sleeps.delays[0] == 3.0
@@ -338,3 +339,54 @@ def test_cached_tokens_never_exceed_the_prompt(
     fake_openai.add_reply(text="cached", usage=(100, 5, 500))
     response = _provider(fake_openai, sleeps).complete(_request())
     assert response.usage.input_tokens == 100 and response.usage.cached_input_tokens == 100
+
+
+def test_content_as_a_list_of_parts_is_joined(
+    env: None, fake_openai: FakeOpenAI, sleeps: Sleeps
+) -> None:
+    parts = [
+        {"type": "text", "text": '{"answer": '},
+        {"type": "image_url", "image_url": {"url": "http://127.0.0.1/x.png"}},
+        {"type": "text", "text": '"yes"}'},
+    ]
+    fake_openai.add_reply(content=parts, finish_reason="length")
+    response = _provider(fake_openai, sleeps).complete(_request(schema=SCHEMA))
+    assert response.text == '{"answer": "yes"}'
+    assert response.finish_reason == "length"
+    assert response.usage.input_tokens == 10
+    assert sleeps.delays == []
+
+
+def test_content_parts_without_text_are_malformed_and_retried(
+    env: None, fake_openai: FakeOpenAI, sleeps: Sleeps
+) -> None:
+    fake_openai.add_reply(content=[{"type": "image_url", "image_url": {"url": "x"}}])
+    fake_openai.add_reply(content=[])
+    fake_openai.add_reply(text="plain at last")
+    response = _provider(fake_openai, sleeps).complete(_request())
+    assert response.text == "plain at last"
+    assert len(fake_openai.requests) == 3 and len(sleeps.delays) == 2
+    fake_openai.add_reply(content=[{"type": "audio"}])
+    fake_openai.add_reply(content={"text": "a dict, not parts"})
+    with pytest.raises(LLMError) as info:
+        _provider(fake_openai, sleeps, max_retries=1).complete(_request())
+    assert str(info.value) == (
+        "openai/gpt-4.1: gave up after 2 attempts: malformed response from the server: dict content"
+    )
+
+
+def test_refusal_part_is_a_refusal(env: None, fake_openai: FakeOpenAI, sleeps: Sleeps) -> None:
+    fake_openai.add_reply(content=[{"type": "refusal", "refusal": "I cannot help with that."}])
+    with pytest.raises(LLMError, match=r"^openai/gpt-4.1: the model refused: I cannot help"):
+        _provider(fake_openai, sleeps).complete(_request())
+    assert len(fake_openai.requests) == 1  # not retried
+
+
+@pytest.mark.parametrize("text", ["cut off mid", None])
+def test_finish_reason_is_passed_through(
+    env: None, fake_openai: FakeOpenAI, sleeps: Sleeps, text: str | None
+) -> None:
+    fake_openai.add_reply(text=text, finish_reason="length")  # type: ignore[arg-type]
+    response = _provider(fake_openai, sleeps).complete(_request())
+    assert response.finish_reason == "length"
+    assert response.text == (text or "")

@@ -13,7 +13,7 @@ from .manual import ManualProvider
 from .models import MANUAL, configured_model, parse_model_spec, resolve_api_key
 from .openai_compat import OpenAICompatProvider
 from .replay import ReplayProvider
-from .retry import Backoff
+from .retry import DEFAULT_TOTAL_TIMEOUT_S, Backoff
 from .scripted import ScriptedProvider
 
 __all__ = ["make_provider"]
@@ -35,6 +35,7 @@ def make_provider(
     manual_dir: str | Path | None = None,
     manual_timeout_s: float | None = None,
     notify: Callable[[str], None] | None = None,
+    total_timeout_s: float | None = DEFAULT_TOTAL_TIMEOUT_S,
 ) -> Provider:
     """The provider for a model spec (see :mod:`lan2cb.llm.models` for the specs and presets).
 
@@ -56,6 +57,9 @@ def make_provider(
             ``<run folder>/manual``); ignored by the other specs.
         manual_timeout_s: for ``"manual"``: longest wait for one reply, seconds (None: forever).
         notify: for ``"manual"``: called with one line per request saying where it waits.
+        total_timeout_s: for OpenAI-compatible servers: longest time of one call, every attempt
+            and wait included (``--llm-timeout``; default 300), seconds; None: no total limit.
+            Ignored by ``"manual"`` (it waits ``manual_timeout_s``), scripted and replay specs.
 
     Returns:
         An :class:`~lan2cb.llm.openai_compat.OpenAICompatProvider`, a
@@ -100,4 +104,5 @@ def make_provider(
         backoff=backoff,
         sleep=sleep,
         rng=rng,
+        total_timeout_s=total_timeout_s,
     )

@@ -11,27 +11,43 @@ The SDK's own retries are switched off (``max_retries=0``): lan2cb retries itsel
 3. retries rate limits, 5xx, timeouts, dropped connections and malformed bodies up to
    ``max_retries`` times; then raises ``LLMError("<model>: gave up after N attempts: <cause>")``;
 4. never retries 401/403/404; their ``LLMError`` says what to check (the key variable, the model
-   name, the base URL).
+   name, the base URL);
+5. ends within ``total_timeout_s`` (``--llm-timeout``), all attempts and waits included: each
+   attempt's timeout is ``min(timeout_s, time left)``, a wait that would reach the deadline (or a
+   ``Retry-After`` beyond it) fails at once, and an attempt still running at the deadline is
+   abandoned (:mod:`lan2cb.llm.abortable`: the SDK call runs in a daemon worker thread whose
+   sockets are shut down at the deadline), so a server that trickles bytes (httpx's read timeout
+   restarts with every byte) or never answers cannot hold the call; the provider then uses a
+   fresh HTTP client. The ``LLMError`` reads
+   ``"<model>: no complete reply within T s (--llm-timeout; N attempts)"``.
 
+A reply whose ``message.content`` is a list of parts (``[{"type": "text", "text": ...}, ...]``)
+is read as its text parts joined; one without any text part is malformed (and retried).
 Usage comes from the response's ``usage``; without it, it is estimated (``estimated=True``).
 Error texts go through :func:`lan2cb.llm.redact.redact`: the API key never appears in them.
 """
 
 from __future__ import annotations
 
+import contextlib
+import math
 import random
+import re
 import time
 from collections.abc import Callable
 from typing import Any
 
 from ..errors import LLMConfigError, LLMError
+from .abortable import CallRunner, DeadlineReached
 from .base import Request, Response, Usage
 from .models import ModelSpec
 from .redact import known_secrets, redact
-from .retry import Backoff, Failure, classify
+from .retry import DEFAULT_TOTAL_TIMEOUT_S, Backoff, Failure, classify
 from .usage import estimate_usage
 
 __all__ = ["OpenAICompatProvider"]
+
+_SURROGATE = re.compile("[\ud800-\udfff]")
 
 
 def _import_openai() -> Any:
@@ -70,6 +86,7 @@ class OpenAICompatProvider:
         sleep: Callable[[float], None] = time.sleep,
         clock: Callable[[], float] = time.monotonic,
         rng: random.Random | None = None,
+        total_timeout_s: float | None = DEFAULT_TOTAL_TIMEOUT_S,
     ) -> None:
         """Build the SDK client (no network traffic until the first call).
 
@@ -77,14 +94,17 @@ class OpenAICompatProvider:
             spec: the model spec (from :func:`lan2cb.llm.models.parse_model_spec`).
             api_key: the key (from the environment); never stored outside the SDK client and the
                 redaction list.
-            timeout_s: per-attempt timeout (connect, read, write), seconds.
+            timeout_s: per-attempt timeout (connect, read, write), seconds; httpx restarts the
+                read timeout with every byte received, see ``total_timeout_s``.
             max_retries: retries after the first attempt (4: at most 5 attempts).
             structured: request JSON-Schema structured output; None keeps ``spec.structured``.
             temperature: sampling temperature sent with every call; None sends none.
             backoff: the retry delays (:class:`~lan2cb.llm.retry.Backoff` defaults when None).
             sleep: waits between attempts (inject a recorder in tests), seconds.
-            clock: monotonic clock measuring latency, seconds.
+            clock: monotonic clock measuring latency and the total time, seconds.
             rng: random source of the backoff jitter.
+            total_timeout_s: longest time of one :meth:`complete` call, every attempt and wait
+                included (``--llm-timeout``), seconds; None or ``math.inf``: no total limit.
 
         Example:
             p = OpenAICompatProvider(spec, api_key=key, timeout_s=30, sleep=fake_sleep)
@@ -93,7 +113,9 @@ class OpenAICompatProvider:
             raise LLMConfigError(f"{spec.label}: not an OpenAI-compatible server spec")
         if max_retries < 0 or timeout_s <= 0:
             raise LLMConfigError("max_retries must be >= 0 and timeout_s > 0")
-        openai = _import_openai()
+        if total_timeout_s is not None and not total_timeout_s > 0:
+            raise LLMConfigError(f"the LLM call timeout must be > 0 s, got {total_timeout_s}")
+        _import_openai()
         self.spec = spec
         self.model = spec.label
         self.structured = spec.structured if structured is None else structured
@@ -105,18 +127,54 @@ class OpenAICompatProvider:
         self._clock = clock
         self._rng = rng or random.Random()
         self._secrets = (api_key,)
-        if spec.provider == "azure":
-            self._client = openai.AzureOpenAI(
-                azure_endpoint=spec.base_url,
-                api_key=api_key,
-                api_version=spec.api_version,
+        total = None if total_timeout_s is None else float(total_timeout_s)
+        self.total_timeout_s = None if total is None or math.isinf(total) else total
+        self._runner = CallRunner()  # the worker threads of calls with a deadline
+        self._client = self._new_client()
+
+    def _new_client(self) -> Any:
+        """A new SDK client on an HTTP client whose hooks report each call's network streams."""
+        openai = _import_openai()
+        http_client = openai.DefaultHttpxClient(
+            timeout=self.timeout_s, event_hooks=self._runner.event_hooks()
+        )
+        if self.spec.provider == "azure":
+            return openai.AzureOpenAI(
+                azure_endpoint=self.spec.base_url,
+                api_key=self._secrets[0],
+                api_version=self.spec.api_version,
                 timeout=self.timeout_s,
                 max_retries=0,
+                http_client=http_client,
             )
-        else:
-            self._client = openai.OpenAI(
-                base_url=spec.base_url, api_key=api_key, timeout=self.timeout_s, max_retries=0
-            )
+        return openai.OpenAI(
+            base_url=self.spec.base_url,
+            api_key=self._secrets[0],
+            timeout=self.timeout_s,
+            max_retries=0,
+            http_client=http_client,
+        )
+
+    def _call(self, kwargs: dict[str, Any], left_s: float) -> Any:
+        """One SDK call with the timeout ``min(timeout_s, left_s)``, abandoned (sockets shut
+        down, client replaced) if still running after ``left_s`` seconds.
+
+        Raises:
+            DeadlineReached: the call did not finish within ``left_s``.
+        """
+        client = self._client
+        timeout = min(self.timeout_s, left_s)
+        return self._runner.run(
+            lambda: client.chat.completions.create(**kwargs, timeout=timeout),
+            left_s,
+            on_abandon=self._replace_client,
+        )
+
+    def _replace_client(self) -> None:
+        """Close the current SDK client (ending its connections) and make a fresh one."""
+        old, self._client = self._client, self._new_client()
+        with contextlib.suppress(Exception):
+            old.close()
 
     def __repr__(self) -> str:
         return f"OpenAICompatProvider(model={self.model!r}, base_url={self.spec.base_url!r})"
@@ -170,19 +228,41 @@ class OpenAICompatProvider:
         cls = LLMConfigError if failure.kind in ("auth", "forbidden", "not_found") else LLMError
         return cls(self._redact(text), model=self.model, stage=request.stage, status=failure.status)
 
+    def _expired(self, attempts: int, request: Request, failure: Failure | None) -> LLMError:
+        """The one-line error of a call whose total time ran out."""
+        n = f"{attempts} attempt" + ("" if attempts == 1 else "s")
+        within = f"{self.total_timeout_s:g} s (--llm-timeout; {n})"
+        text = f"{self.model}: no complete reply within {within}"
+        if failure is not None and failure.kind != "timeout":
+            text += f"; last error: {failure.cause}"
+            if failure.retry_after is not None:
+                text += f" (the server asked to wait {failure.retry_after:g} s)"
+        status = failure.status if failure is not None else None
+        return LLMError(self._redact(text), model=self.model, stage=request.stage, status=status)
+
     def _response(self, completion: Any, request: Request, latency_s: float) -> Response | Failure:
         choices = getattr(completion, "choices", None)
         if not choices:
             return Failure("malformed", True, "malformed response from the server: no choices")
         choice = choices[0]
         message = getattr(choice, "message", None)
-        text = getattr(message, "content", None)
+        content = getattr(message, "content", None)
         finish_reason = getattr(choice, "finish_reason", None)
-        if text is None:
-            refusal = getattr(message, "refusal", None)
+        refusal = getattr(message, "refusal", None)
+        if isinstance(content, list):
+            content, refusal = _join_parts(content, refusal)
+            if content is None and not refusal:
+                return Failure(
+                    "malformed", True, "malformed response from the server: no text in the content"
+                )
+        elif content is not None and not isinstance(content, str):
+            kind = type(content).__name__
+            return Failure("malformed", True, f"malformed response from the server: {kind} content")
+        if content is None:
             if refusal:
                 return Failure("refusal", False, f"the model refused: {refusal}")
-            text = ""
+            content = ""
+        text = _SURROGATE.sub("\ufffd", content)  # a lone surrogate cannot be written or sent
         usage = self._usage(getattr(completion, "usage", None), request, text)
         return Response(
             text=text,
@@ -227,17 +307,26 @@ class OpenAICompatProvider:
         """
         attempts = 0
         fell_back = False
+        deadline: float | None = None
+        failure: Failure | None = None
         while True:
+            t0 = self._clock()
+            if deadline is None:
+                deadline = t0 + (self.total_timeout_s or math.inf)
+            if deadline - t0 <= 0:  # no attempt starts past the deadline
+                raise self._expired(attempts, request, failure)
             attempts += 1
             kwargs = self._kwargs(request, self.structured)
-            t0 = self._clock()
-            outcome: Response | Failure
+            completion: Any = None
+            error: Exception | None = None
             try:
-                completion = self._client.chat.completions.create(**kwargs)
+                completion = self._call(kwargs, deadline - t0)
+            except DeadlineReached:
+                raise self._expired(attempts, request, None) from None
             except Exception as exc:  # classified below; never leaks as a traceback
-                outcome = classify(exc)
-            else:
-                outcome = self._response(completion, request, self._clock() - t0)
+                error = exc
+            t1 = self._clock()
+            outcome = classify(error) if error else self._response(completion, request, t1 - t0)
             if isinstance(outcome, Response):
                 return outcome
             failure = outcome
@@ -246,9 +335,35 @@ class OpenAICompatProvider:
                 fell_back = True
                 attempts -= 1
                 continue
-            if not failure.retryable or attempts > self.max_retries:
+            if not failure.retryable:
                 raise self._error(failure, attempts, request)
-            self._sleep(self.backoff.delay(attempts, self._rng, failure.retry_after))
+            left = deadline - t1
+            if left <= 0:
+                raise self._expired(attempts, request, failure)
+            if attempts > self.max_retries:
+                raise self._error(failure, attempts, request)
+            wait = self.backoff.delay_within(attempts, self._rng, failure.retry_after, left)
+            if wait is None:  # the server's Retry-After or the backoff reaches the deadline
+                raise self._expired(attempts, request, failure)
+            self._sleep(wait)
+
+
+def _join_parts(parts: list[Any], refusal: Any) -> tuple[str | None, Any]:
+    """The text of a content given as a list of parts (dicts or objects with ``type``/``text``):
+    the ``text`` parts joined (None when there are none), and the refusal (a ``refusal`` part's,
+    else ``refusal``)."""
+    texts: list[str] = []
+    for part in parts:
+        if isinstance(part, str):
+            texts.append(part)
+            continue
+        get = part.get if isinstance(part, dict) else lambda k, p=part: getattr(p, k, None)
+        kind, text = get("type"), get("text")
+        if kind in ("text", "output_text", None) and isinstance(text, str):
+            texts.append(text)
+        elif kind == "refusal" and isinstance(get("refusal"), str) and not refusal:
+            refusal = get("refusal")
+    return ("".join(texts) if texts else None), refusal
 
 
 def _count(value: Any) -> int | None:

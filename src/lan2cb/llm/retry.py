@@ -5,6 +5,11 @@ Retried: HTTP 408, 409, 429 and 5xx, timeouts, dropped or refused connections, a
 model name and base URL) and other 4xx. A 429 or 503 with ``Retry-After`` (or OpenAI's
 ``retry-after-ms``) waits what the server asked, capped; every other retry waits
 ``min(cap, base * 2**(attempt-1))`` scaled by a random factor in ``[1 - jitter, 1]``.
+
+A call may also have a total time budget (``--llm-timeout``, :data:`DEFAULT_TOTAL_TIMEOUT_S` by
+default): :meth:`Backoff.delay_within` returns None when the wait (or the server's
+``Retry-After``, uncapped) would reach the end of the budget, and the caller then fails at once
+instead of sleeping past it.
 """
 
 from __future__ import annotations
@@ -19,8 +24,10 @@ from typing import Any
 
 RETRYABLE_STATUS = frozenset({408, 409, 429, 500, 502, 503, 504})
 _MAX_CAUSE = 300
+DEFAULT_TOTAL_TIMEOUT_S = 300.0
+"""Default total time of one LLM call, retries and waits included (``--llm-timeout``), seconds."""
 
-__all__ = ["Backoff", "Failure", "classify", "parse_retry_after"]
+__all__ = ["DEFAULT_TOTAL_TIMEOUT_S", "Backoff", "Failure", "classify", "parse_retry_after"]
 
 
 @dataclass(frozen=True)
@@ -61,6 +68,34 @@ class Backoff:
             return min(max(retry_after, 0.0), self.retry_after_cap_s)
         d = min(self.cap_s, self.base_s * 2.0 ** max(attempt - 1, 0))
         return d * (1.0 - self.jitter * rng.random())
+
+    def delay_within(
+        self,
+        attempt: int,
+        rng: random.Random,
+        retry_after: float | None,
+        left_s: float,
+    ) -> float | None:
+        """The wait after failed attempt ``attempt`` if another attempt can start in time.
+
+        Args:
+            attempt: how many attempts have failed so far (1 for the first).
+            rng: the random source of the jitter.
+            retry_after: the server's requested wait, seconds, or None.
+            left_s: time left of the call's total budget, seconds (``math.inf``: no budget).
+
+        Returns:
+            :meth:`delay`, or None when the server's ``Retry-After`` (before the cap) or the
+            delay itself is not shorter than ``left_s``: no attempt could start before the
+            deadline, so the caller fails now rather than sleeping past it.
+
+        Example:
+            wait = backoff.delay_within(attempt, rng, failure.retry_after, deadline - now)
+        """
+        if left_s <= 0 or (retry_after is not None and retry_after >= left_s):
+            return None
+        wait = self.delay(attempt, rng, retry_after)
+        return wait if wait < left_s else None
 
 
 @dataclass(frozen=True)
