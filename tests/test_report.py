@@ -20,6 +20,7 @@ from lan2cb.cli import app
 from lan2cb.errors import Lan2cbError
 from lan2cb.runtime.session import read_session
 from lan2cb.viz.index import markdown_blocks, write_index
+from lan2cb.viz.palette import STATUS_PALETTE
 from lan2cb.viz.report import write_report
 from lan2cb.viz.report_tree import build_timeline, ids_text
 
@@ -111,8 +112,12 @@ def test_report_shows_mission_metrics_tree_and_units(run_dir: Path, report: str)
     assert f"{record['sim_time_s']:g} s" in text
     assert norm(record["verdict"]) in text
     assert "success" in text and "mission_finished" in text
-    units = sorted(p.name for p in (run_dir / "plan").glob("*.py"))
-    assert len(units) >= 5
+    plan = run_dir / "plan"
+    units = [
+        p.relative_to(plan).as_posix() for p in [*plan.glob("*.py"), *plan.glob("superseded/*.py")]
+    ]
+    assert len(units) >= 5  # the final plan's and the superseded units (before the replan)
+    assert any(u.startswith("superseded/") for u in units)
     for name in units:
         assert f"plan/{name}" in text
         first_line = (run_dir / "plan" / name).read_text().splitlines()[0]
@@ -140,7 +145,7 @@ def test_report_is_self_contained(run_dir: Path, report: str) -> None:
 def test_untrusted_text_is_escaped(run_dir: Path, tmp_path: Path) -> None:
     bad = tmp_path / "bad"
     shutil.copytree(run_dir, bad)
-    unit = bad / "plan" / "node1_execute.py"
+    unit = next((bad / "plan").glob("superseded/*node1_execute.py"))
     unit.write_text(unit.read_text() + f"# {PAYLOAD}\n")
     events = list(read_session(bad / "session.jsonl"))
     for event in events:
@@ -247,6 +252,45 @@ def test_timeline_segments_across_a_replan() -> None:
     ]
 
 
+def test_report_shows_stopped_nodes(tmp_path: Path) -> None:
+    """A node still running when the run ended is "Stopped": its own colour in the legend, the
+    timeline, the final statuses and the final tree."""
+    fill, stroke = STATUS_PALETTE["Stopped"]
+    assert fill not in {f for s, (f, _) in STATUS_COLORS.items() if s != "Stopped"}
+    events = [
+        {"event": "tree", "t": 0.0, "tree": _tree("Running", 1, "Running")},
+        {"event": "tree", "t": 6.0, "tree": _tree("Stopped", 1, "Stopped")},
+    ]
+    (tmp_path / "session.jsonl").write_text("".join(json.dumps(e) + "\n" for e in events))
+    record = {"mission": "S1", "sim_time_s": 6.0, "stop_reason": "max_time",
+              "final_statuses": {"0": "Stopped", "1": "Stopped"}}  # fmt: skip
+    (tmp_path / "result.json").write_text(json.dumps(record))
+    html = write_report(tmp_path).read_text(encoding="utf-8")
+    legend = re.search(r'<div class="legend"[^>]*>(.*?)</div>', html, re.S)
+    assert legend is not None
+    assert re.findall(r">(\w+)</span>", legend.group(1)) == [
+        "Idle", "Running", "Success", "Failure", "Stopped",
+    ]  # fmt: skip
+    assert f"background:{fill};border-color:{stroke}" in legend.group(1)
+    assert "still running when the run ended" in legend.group(1)
+    assert html.count(f"background:{fill};border-color:{stroke}") >= 1 + 2 + 2 + 2
+    assert "1: Stopped" in page_text(html) and "<b>Stopped</b>" in html
+    timeline = build_timeline(events, 6.0)
+    assert [s["status"] for s in timeline["rows"][1]["segments"]] == ["Running", "Stopped"]
+    assert timeline["rows"][1]["segments"][1]["fill"] == fill
+
+
+def test_report_stage_costs_add_up(run_dir: Path, report: str) -> None:
+    """Reference responses are priced per stage as in the total (sum of stages == total)."""
+    llm = json.loads((run_dir / "result.json").read_text())["llm"]
+    stages = llm["by_stage"]
+    assert llm["cost_usd"] > 0 and "gpt-4.1" in llm["cost_basis"]
+    assert all(s["cost_usd"] > 0 for s in stages.values()), stages
+    assert sum(s["cost_usd"] for s in stages.values()) == pytest.approx(llm["cost_usd"], abs=1e-5)
+    for s in stages.values():
+        assert f'<td class="num">{s["cost_usd"]:.6g}</td>' in report
+
+
 def test_ids_text() -> None:
     assert ids_text([0, 1, 2, 3, 7]) == "0–3, 7"
     assert ids_text([2, 1]) == "2, 1"
@@ -316,7 +360,10 @@ def _near(image: Image.Image, hex_color: str, tol: int = 6) -> int:
 def test_report_in_a_browser(run_dir: Path, report: str, tmp_path: Path) -> None:
     binary = _chromium()
     if binary is None:
-        pytest.skip("no chromium binary (install the Debian packages chromium and chromium-driver)")
+        pytest.skip(
+            "no Chromium for the report screenshot: install it with "
+            "'sudo apt-get install chromium chromium-driver' (Debian/Ubuntu; .ci/run does this)"
+        )
     page = (run_dir / "report.html").as_uri()
     png = tmp_path / "report.png"
     flags = [binary, *CHROMIUM_FLAGS, f"--user-data-dir={tmp_path / 'profile'}"]

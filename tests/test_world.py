@@ -66,6 +66,23 @@ def test_unknown_field_and_negative_speed(world_data: dict) -> None:
     ]
 
 
+def test_field_and_scene_problems_in_one_pass(world_data: dict) -> None:
+    """The README's example: scene problems come with the field problems, among the items that
+    validated (robots 1 and 2 have bad fields, so only robot 0 is placed)."""
+    world_data["robots"][1]["max_speed"] = -1
+    world_data["robots"][2]["speeed"] = 2
+    world_data["regions"][0]["circle"]["center"] = [9.5, 6]
+    world_data["robots"][0]["position"] = [7.2, 2.0]
+    world_data["robots"][2]["id"] = 0
+    assert problems(world_data) == [
+        "robots[1].max_speed: must be greater than 0 (got -1)",
+        "robots[2].speeed: unknown field",
+        "robots[2].id: duplicate id 0 (also robots[0])",  # read from the invalid item
+        "regions[0]: region 0 lies (partly) outside the arena",
+        "robots[0].position: robot 0 at (7.2, 2) is inside obstacle 0",
+    ]
+
+
 def test_duplicate_ids(world_data: dict) -> None:
     world_data["robots"][2]["id"] = 0
     world_data["regions"][1]["id"] = 0

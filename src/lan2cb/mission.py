@@ -38,25 +38,27 @@ class Mission(MissionMeta):
 
 def mission_from_data(data: Any, base: Path | None = None) -> Mission:
     """Validate plain data into a :class:`Mission`; ``world`` may be inline or a path (relative to
-    ``base``). Raises :class:`ValidationError` with every problem."""
+    ``base``). Raises :class:`ValidationError` with every problem of the mission and its world in
+    one pass (the problems of a world file name that file)."""
     if not isinstance(data, dict):
         raise ValidationError(
             [Problem("", "expected a mapping with 'id', 'description' and 'world'")]
         )
     data = dict(data)
-    world_data = data.get("world")
-    if isinstance(world_data, str):
-        path = (base or Path(".")) / world_data
-        data["world"] = read_yaml(path)
     problems: list[Problem] = []
     world: World | None = None
     if "world" not in data:
         problems.append(Problem("world", "required field is missing"))
     else:
+        world_data = data.pop("world")
+        world_file = (base or Path(".")) / world_data if isinstance(world_data, str) else None
         try:
-            world = world_from_data(data.pop("world"), prefix="world")
+            if world_file is not None:
+                world = world_from_data(read_yaml(world_file))
+            else:
+                world = world_from_data(world_data, prefix="world")
         except ValidationError as err:
-            problems += err.problems
+            problems += err.with_file(str(world_file)).problems if world_file else err.problems
     try:
         meta = MissionMeta.model_validate(data)
     except pydantic.ValidationError as err:
@@ -73,10 +75,13 @@ def mission_path(path: str | Path) -> Path:
 
 
 def load_mission(path: str | Path) -> Mission:
-    """Load a mission folder or mission.yaml; errors name the file, the field and the reason."""
+    """Load a mission folder or mission.yaml with every check ``lan2cb run`` makes; errors name the
+    file, the field and the reason."""
     p = mission_path(path)
     data = read_yaml(p)
     try:
         return mission_from_data(data, base=p.parent)
     except ValidationError as err:
-        raise err.with_file(str(p)) from None
+        raise ValidationError(
+            [x if x.file else Problem(x.path, x.reason, str(p)) for x in err.problems]
+        ) from None

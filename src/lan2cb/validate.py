@@ -8,10 +8,12 @@ from pathlib import Path
 from .bt import check_structure, check_tree, parse_tree
 from .errors import Problem, ValidationError
 from .files import read_text
-from .mission import load_mission
+from .mission import Mission, load_mission
+from .runtime.folder import is_run_folder
 from .runtime.plan import load_plan
 from .sandbox.gate import gate_problems
-from .world import load_world
+from .world import World, load_world
+from .world.io import read_yaml
 
 _UNIT_NAME = re.compile(r"^(?:node\d+_(execute|trigger|finished)|(mission_finished))\.py$")
 
@@ -32,12 +34,49 @@ def _units_problems(folder: Path, plan_units: dict) -> list[Problem]:
     return problems
 
 
+_MISSION_KEYS = frozenset({"id", "category", "description", "limits", "world"})
+_WORLD_KEYS = frozenset({"arena", "robots"})
+
+
+def is_mission_data(data: object) -> bool:
+    """True if YAML data is a mission (``world``, ``id``, ``description`` ...) rather than a world
+    (``arena``, ``robots`` ...)."""
+    if not isinstance(data, dict):
+        return False
+    keys = set(data)
+    if "world" in keys:
+        return "arena" not in keys
+    return bool(keys & _MISSION_KEYS) and not keys & _WORLD_KEYS
+
+
+def world_text(world: World) -> str:
+    """A world's contents in a few words: ``world with 3 robots, 1 objects, ...``."""
+    return (
+        f"world with {len(world.robots)} robots, {len(world.objects)} objects, "
+        f"{len(world.regions)} regions, {len(world.obstacles)} obstacles"
+    )
+
+
+def mission_text(mission: Mission) -> str:
+    """A mission in a few words: ``mission 'A01' (category A, max_time 60 s), world with ...``."""
+    about = [f"category {mission.category}"] if mission.category else []
+    about.append(f"max_time {mission.limits.max_time:g} s")
+    if mission.limits.max_llm_calls is not None:
+        about.append(f"max_llm_calls {mission.limits.max_llm_calls}")
+    return f"mission {mission.id!r} ({', '.join(about)}), {world_text(mission.world)}"
+
+
 def validate_path(path: str | Path) -> str:
     """Validate ``path`` and return a one-line summary; raise :class:`ValidationError` listing
-    every problem (file, field, reason)."""
+    every problem (file, field, reason).
+
+    ``path`` is a world file, a mission.yaml (checked whole, with the model ``lan2cb run`` uses), a
+    mission folder, a plan folder (``plan/``, checked against the mission.yaml of its parent) or a
+    mission folder holding one, a ``bt.json`` or a code unit (``.py``).
+    """
     p = Path(path)
-    if p.is_dir() and (p / "plan").is_dir():
-        return _validate_plan_folder(p)
+    if p.is_dir():
+        return _validate_folder(p)
     if p.suffix == ".json":
         tree = parse_tree(read_text(p))
         problems = [Problem(x.path, x.reason, str(p)) for x in check_structure(tree)]
@@ -45,54 +84,141 @@ def validate_path(path: str | Path) -> str:
             raise ValidationError(problems)
         return f"ok: {p}: behavior tree with {sum(1 for _ in tree.iter_nodes())} nodes"
     if p.suffix == ".py":
-        kind = unit_kind(p)
-        if kind is None:
+        return _validate_unit(p)
+    if is_mission_data(read_yaml(p)):
+        return f"ok: {p}: {mission_text(load_mission(p))}"
+    return f"ok: {p}: {world_text(load_world(p))}"
+
+
+def _validate_unit(p: Path) -> str:
+    kind = unit_kind(p)
+    if kind is None:
+        raise ValidationError(
+            [
+                Problem(
+                    "",
+                    "a code unit is named node<idx>_execute|trigger|finished.py or mission_finished.py",
+                    str(p),
+                )
+            ]
+        )
+    problems = [
+        Problem(f"line {g.line}" if g.line else "", g.reason, str(p))
+        for g in gate_problems(read_text(p), kind)
+    ]
+    if problems:
+        raise ValidationError(problems)
+    return f"ok: {p}: {kind} unit passes the gate"
+
+
+def _validate_folder(p: Path) -> str:
+    """A run folder, a plan folder, a mission folder with a plan, or a mission folder."""
+    if is_run_folder(p) or (p.name == "plan" and is_run_folder(p.parent)):
+        return _validate_run_folder(p if is_run_folder(p) else p.parent)
+    if p.name == "plan" or (p / "bt.json").is_file():
+        if not (p.parent / "mission.yaml").is_file():
             raise ValidationError(
                 [
                     Problem(
                         "",
-                        "a code unit is named node<idx>_execute|trigger|finished.py or mission_finished.py",
+                        "a plan folder is checked against its mission, but its parent folder has "
+                        "no mission.yaml",
                         str(p),
                     )
                 ]
             )
-        problems = [
-            Problem(f"line {g.line}" if g.line else "", g.reason, str(p))
-            for g in gate_problems(read_text(p), kind)
-        ]
-        if problems:
-            raise ValidationError(problems)
-        return f"ok: {p}: {kind} unit passes the gate"
-    world = load_world(p)
-    return (
-        f"ok: {p}: world with {len(world.robots)} robots, {len(world.objects)} objects, "
-        f"{len(world.regions)} regions, {len(world.obstacles)} obstacles"
-    )
+        return _validate_plan_folder(p.parent, shown=p)
+    if (p / "plan").is_dir():
+        return _validate_plan_folder(p, shown=p)
+    if not (p / "mission.yaml").is_file():
+        raise ValidationError(
+            [
+                Problem(
+                    "",
+                    "not a mission folder (no mission.yaml) nor a plan folder (no bt.json)",
+                    str(p),
+                )
+            ]
+        )
+    return f"ok: {p}: {mission_text(load_mission(p))}"
 
 
-def _validate_plan_folder(root: Path) -> str:
-    mission = load_mission(root)
+def _validate_run_folder(root: Path) -> str:
+    """A run folder (``session.jsonl``, ``result.json``, ``mission.yaml``): its mission and its
+    final plan (``plan/``: the final tree and the units of its nodes, each passing the gate and
+    naming a node of that tree; an action a run never started has no units, and the units of
+    nodes a replan replaced, in ``plan/superseded/``, are not checked)."""
+    import json
+
+    mission = load_mission(root / "mission.yaml")
+    try:
+        record = json.loads(read_text(root / "result.json"))
+    except ValueError as exc:
+        raise ValidationError(
+            [Problem("", f"not JSON: {exc}", str(root / "result.json"))]
+        ) from None
+    ended = record.get("stop_reason", "?") if isinstance(record, dict) else "?"
     plan_dir = root / "plan"
-    plan = load_plan(plan_dir)
+    if not (plan_dir / "bt.json").is_file():
+        return f"ok: {root}: run folder of {mission_text(mission)}; no plan (the run never started: {ended})"
+    plan = load_plan(plan_dir, complete=False)
     problems = [
         Problem(x.path, x.reason, str(plan_dir / "bt.json"))
         for x in check_tree(plan.tree, mission.world)
     ]
     problems += _units_problems(plan_dir, plan.units)
-    replans = plan_dir / "replans"
-    count = 0
-    if replans.is_dir():
-        for folder in sorted(q for q in replans.iterdir() if q.is_dir()):
-            fixture = load_plan(folder, complete=False)
-            problems += [
-                Problem(x.path, x.reason, str(folder / "bt.json"))
-                for x in check_tree(fixture.tree, mission.world)
-            ]
-            problems += _units_problems(folder, fixture.units)
-            count += 1
+    idxs = {n.idx for n in plan.tree.iter_nodes()}
+    problems += [
+        Problem(
+            "",
+            f"the final tree has no node {u.node} (a unit of a replaced node?)",
+            str(plan_dir / u.filename),
+        )
+        for u in plan.units.values()
+        if u.node is not None and u.node not in idxs
+    ]
     if problems:
         raise ValidationError(problems)
+    superseded = len(list((plan_dir / "superseded").glob("*.py")))
+    older = f" ({superseded} superseded units not checked)" if superseded else ""
     return (
-        f"ok: {root}: mission {mission.id!r}, tree of {sum(1 for _ in plan.tree.iter_nodes())} nodes, "
+        f"ok: {root}: run folder of {mission_text(mission)}; final plan: tree of "
+        f"{sum(1 for _ in plan.tree.iter_nodes())} nodes, {len(plan.units)} code units{older}; "
+        f"the run ended: {ended}"
+    )
+
+
+def _validate_plan_folder(root: Path, shown: Path) -> str:
+    """The mission and its plan (and replan fixtures) in one pass: when the mission has problems,
+    the plan is still checked on its own (tree structure, code gate), without the world."""
+    problems: list[Problem] = []
+    try:
+        mission: Mission | None = load_mission(root)
+    except ValidationError as err:
+        problems += err.problems
+        mission = None
+    world = mission.world if mission is not None else None
+    plan_dir = root / "plan"
+    folders = [plan_dir]
+    replans = plan_dir / "replans"
+    if replans.is_dir():
+        folders += sorted(q for q in replans.iterdir() if q.is_dir())
+    plans = []
+    for folder in folders:
+        try:
+            plan = load_plan(folder, complete=folder == plan_dir)
+        except ValidationError as err:
+            problems += err.problems
+            continue
+        plans.append(plan)
+        problems += [
+            Problem(x.path, x.reason, str(folder / "bt.json")) for x in check_tree(plan.tree, world)
+        ]
+        problems += _units_problems(folder, plan.units)
+    if problems or mission is None:
+        raise ValidationError(problems)
+    plan, count = plans[0], len(plans) - 1
+    return (
+        f"ok: {shown}: {mission_text(mission)}; plan: tree of {sum(1 for _ in plan.tree.iter_nodes())} nodes, "
         f"{len(plan.units)} code units" + (f", {count} replan fixtures" if count else "")
     )

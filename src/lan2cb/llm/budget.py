@@ -3,8 +3,15 @@
 :class:`MeteredProvider` wraps any provider: before each call it checks the :class:`Budget`
 (raising :class:`~lan2cb.errors.BudgetExceeded` without calling), after it records the response in
 a :class:`~lan2cb.llm.usage.UsageMeter` and calls ``on_exchange(request, response)`` (where the
-executive writes the session log). The cost limit refuses a call once the cost spent so far
-reaches it, so the last call may end slightly above the limit.
+executive writes the session log).
+
+When the budget is checked: before every call, against the calls and the cost of the calls made
+so far (the cost of the call about to be made is not known yet). A call is refused once
+``calls >= max_calls`` or ``cost so far >= max_cost``, so ``--max-cost 0`` refuses the first call
+and a run may end above ``max_cost`` by the cost of its last call. The cost is the one the run's
+``result.json`` shows (``llm.cost_usd``, the sum of ``llm.by_stage``), at the same prices: reference
+responses (scripted, or a replay of them) are priced as
+:data:`~lan2cb.llm.usage.REFERENCE_MODEL`, so a reference replay is budgeted as that model's run.
 """
 
 from __future__ import annotations
@@ -14,7 +21,7 @@ from dataclasses import dataclass
 
 from ..errors import BudgetExceeded, LLMConfigError, LLMError
 from .base import Provider, Request, Response, Usage
-from .usage import UsageMeter, cost_usd
+from .usage import REFERENCE_MODEL, UsageMeter, cost_usd, is_reference
 
 __all__ = ["Budget", "MeteredProvider"]
 
@@ -45,13 +52,13 @@ class Budget:
             )
 
     def check(self, meter: UsageMeter) -> None:
-        """Raise if the next call would go over the budget.
+        """Raise if the budget is spent; called before each call, with the usage so far.
 
         Args:
-            meter: the usage so far.
+            meter: the usage so far (its cost at the prices the result shows).
 
         Raises:
-            BudgetExceeded: ``meter.calls >= max_calls`` or the known cost ``>= max_cost``.
+            BudgetExceeded: ``meter.calls >= max_calls`` or the known cost so far ``>= max_cost``.
 
         Example:
             budget.check(meter)  # before calling the provider
@@ -75,6 +82,8 @@ class MeteredProvider:
         inner: the wrapped provider.
         meter: the usage meter (shared, if one was given).
         budget: the limits.
+        priced_as: the model whose prices its responses are metered (and budgeted) at; None for
+            the model's own. Reference responses: :data:`~lan2cb.llm.usage.REFERENCE_MODEL`.
 
     Example:
         llm = MeteredProvider(make_provider(None), budget=Budget(max_calls=40), on_exchange=log_it)
@@ -88,6 +97,7 @@ class MeteredProvider:
         budget: Budget | None = None,
         on_exchange: Callable[[Request, Response], None] | None = None,
         on_error: Callable[[Request, LLMError], None] | None = None,
+        reference_prices: str | None = REFERENCE_MODEL,
     ) -> None:
         """Wrap ``inner``.
 
@@ -98,6 +108,8 @@ class MeteredProvider:
             on_exchange: called with every successful request and its response.
             on_error: called with every request that failed with an ``LLMError`` (not for
                 budget refusals), before the error is re-raised.
+            reference_prices: the model whose prices reference (scripted) responses are metered
+                and budgeted at (None: the price table's, where scripted is free).
 
         Raises:
             LLMConfigError: a cost limit is set but the model's price is unknown (add it to a
@@ -112,9 +124,10 @@ class MeteredProvider:
         self.budget = budget or Budget()
         self.on_exchange = on_exchange
         self.on_error = on_error
+        self.priced_as = reference_prices if is_reference(self.model) else None
         if (
             self.budget.max_cost is not None
-            and cost_usd(self.model, Usage(1, 1, True), self.meter.prices) is None
+            and cost_usd(self.priced_as or self.model, Usage(1, 1, True), self.meter.prices) is None
         ):
             raise LLMConfigError(
                 f"--max-cost needs the price of {self.model}, which is unknown: add it to a "
@@ -148,7 +161,7 @@ class MeteredProvider:
             if self.on_error is not None:
                 self.on_error(request, exc)
             raise
-        self.meter.add(response)
+        self.meter.add(response, priced_as=self.priced_as)
         if self.on_exchange is not None:
             self.on_exchange(request, response)
         return response

@@ -1,241 +1,44 @@
-"""Token usage and cost: the price table, ``cost_usd``, usage estimates and the ``UsageMeter``.
+"""Token usage and cost: ``cost_usd``, usage estimates and the ``UsageMeter``.
 
-Prices are USD per million tokens, from the package's ``prices.yaml`` (OpenAI list prices),
-extended or overridden by a YAML file of the same shape named by ``LAN2CB_PRICES`` or passed to
-:func:`load_prices`::
+Prices come from :mod:`lan2cb.llm.pricing` (the package's ``prices.yaml``, extended or overridden
+by a file named by ``LAN2CB_PRICES``); :class:`Price`, :class:`PriceTable` and :func:`load_prices`
+are re-exported here. Models of the free providers cost 0; a model not in the table costs None
+("unknown"), never 0.
 
-    free_providers: [ollama, vllm, lmstudio, llamacpp, scripted]
-    models:
-      gpt-4.1: {input: 2.00, cached_input: 0.50, output: 8.00}
-      azure/my-deployment: {input: 2.50, output: 10.00}   # cached_input defaults to input
-
-Models of the free providers cost 0; a model not in the table costs None ("unknown"), never 0.
+Reference responses (the ``scripted`` provider, also when a run of it is replayed) cost nothing to
+serve, but they stand for what a strong model writes: the pipeline prices them at
+:data:`REFERENCE_MODEL`'s prices (``UsageMeter.add(response, priced_as=...)``, done by
+:class:`~lan2cb.llm.budget.MeteredProvider`), so the total, every stage and the ``--max-cost``
+budget all use the same prices, and ``summary()["priced_as"]`` says so.
 """
 
 from __future__ import annotations
 
-import functools
-import importlib.resources
 import json
-import os
-import re
 import threading
-from collections.abc import Mapping
 from dataclasses import dataclass, field
-from pathlib import Path
-from types import MappingProxyType
 from typing import Any
 
-import yaml
-
-from ..errors import Problem, ValidationError
 from .base import Request, Response, Usage
+from .pricing import FREE, PRICES_ENV, Price, PriceTable, load_prices
 from .tokens import count_message_tokens, count_tokens, split_model
 
-PRICES_ENV = "LAN2CB_PRICES"
-"""Environment variable naming a user price file."""
-
-_DATE_SUFFIX = re.compile(r"-\d{4}-\d{2}-\d{2}$")
+REFERENCE_MODEL = "openai/gpt-4.1"
+"""The model whose prices reference (scripted) responses are shown and budgeted at."""
 
 __all__ = [
+    "FREE",
+    "PRICES_ENV",
+    "REFERENCE_MODEL",
     "Price",
     "PriceTable",
     "UsageMeter",
     "cost_usd",
     "count_tokens",
     "estimate_usage",
+    "is_reference",
     "load_prices",
 ]
-
-
-@dataclass(frozen=True)
-class Price:
-    """Prices of one model, USD per million tokens.
-
-    Attributes:
-        input: per million uncached prompt tokens, USD.
-        cached_input: per million prompt tokens served from the prompt cache, USD.
-        output: per million completion tokens, USD.
-
-    Example:
-        p = Price(input=2.0, cached_input=0.5, output=8.0)  # gpt-4.1
-    """
-
-    input: float
-    cached_input: float
-    output: float
-
-    def cost(self, usage: Usage) -> float:
-        """Cost of ``usage`` at these prices.
-
-        Args:
-            usage: token counts (``cached_input_tokens`` is part of ``input_tokens``).
-
-        Returns:
-            The cost, USD.
-
-        Example:
-            usd = Price(2.0, 0.5, 8.0).cost(Usage(48_700, 12_330, False))  # 0.19604
-        """
-        cached = min(max(usage.cached_input_tokens, 0), usage.input_tokens)
-        fresh = usage.input_tokens - cached
-        return (
-            fresh * self.input + cached * self.cached_input + usage.output_tokens * self.output
-        ) / 1e6
-
-
-FREE = Price(0.0, 0.0, 0.0)
-
-
-@dataclass(frozen=True)
-class PriceTable:
-    """Model prices and the providers that cost nothing.
-
-    Attributes:
-        models: price per lower-cased model key (a bare name or a full label).
-        free_providers: lower-cased provider prefixes whose models cost 0.
-
-    Example:
-        price = load_prices().price_for("openai/gpt-4.1")
-    """
-
-    models: Mapping[str, Price]
-    free_providers: frozenset[str]
-
-    def price_for(self, model: str) -> Price | None:
-        """The price of a model label, or None when it is unknown.
-
-        Args:
-            model: ``"openai/gpt-4.1"``, ``"gpt-4.1-2025-04-14"``, ``"ollama/llama3.1"``,
-                ``"azure/my-deployment"`` ...
-
-        Returns:
-            The full label's entry, else :data:`FREE` for a free provider, else the bare name's
-            entry (a dated snapshot uses its base name), else None.
-
-        Example:
-            table.price_for("ollama/qwen2.5")  # Price(0.0, 0.0, 0.0)
-        """
-        key = model.strip().lower()
-        if key in self.models:
-            return self.models[key]
-        provider, name = split_model(key)
-        if provider == "replay":
-            return self.price_for(name)
-        if provider is not None and provider in self.free_providers:
-            return FREE
-        for candidate in (name, _DATE_SUFFIX.sub("", name)):
-            if candidate in self.models:
-                return self.models[candidate]
-        return None
-
-
-def _number(value: Any, where: str, problems: list[Problem], file: str) -> float | None:
-    if isinstance(value, bool) or not isinstance(value, int | float) or value < 0:
-        problems.append(
-            Problem(
-                where,
-                f"must be a non-negative number (USD per million tokens), got {value!r}",
-                file,
-            )
-        )
-        return None
-    return float(value)
-
-
-def _parse_table(data: Any, file: str) -> tuple[dict[str, Price], set[str]]:
-    problems: list[Problem] = []
-    if data is None:
-        data = {}
-    if not isinstance(data, dict):
-        raise ValidationError([Problem("", "a price file must be a mapping with 'models'", file)])
-    unknown = set(data) - {"models", "free_providers"}
-    for k in sorted(map(str, unknown)):
-        problems.append(Problem(k, "unknown key (expected 'models' and 'free_providers')", file))
-    free = data.get("free_providers") or []
-    if not isinstance(free, list) or not all(isinstance(p, str) for p in free):
-        problems.append(Problem("free_providers", "must be a list of provider names", file))
-        free = []
-    models: dict[str, Price] = {}
-    raw_models = data.get("models") or {}
-    if not isinstance(raw_models, dict):
-        problems.append(
-            Problem("models", "must map model names to {input, cached_input, output}", file)
-        )
-        raw_models = {}
-    for name, entry in raw_models.items():
-        where = f"models.{name}"
-        if not isinstance(entry, dict) or not {"input", "output"} <= set(entry):
-            problems.append(
-                Problem(
-                    where,
-                    "must be a mapping with 'input' and 'output' (and optionally 'cached_input')",
-                    file,
-                )
-            )
-            continue
-        extra = set(entry) - {"input", "cached_input", "output"}
-        if extra:
-            problems.append(Problem(where, f"unknown keys {sorted(map(str, extra))}", file))
-        inp = _number(entry["input"], f"{where}.input", problems, file)
-        out = _number(entry["output"], f"{where}.output", problems, file)
-        cached = (
-            _number(entry["cached_input"], f"{where}.cached_input", problems, file)
-            if "cached_input" in entry
-            else inp
-        )
-        if inp is not None and out is not None and cached is not None:
-            models[str(name).lower()] = Price(inp, cached, out)
-    if problems:
-        raise ValidationError(problems)
-    return models, {p.lower() for p in free}
-
-
-@functools.lru_cache(maxsize=1)
-def _package_table() -> tuple[tuple[tuple[str, Price], ...], frozenset[str]]:
-    text = (importlib.resources.files("lan2cb.llm") / "prices.yaml").read_text(encoding="utf-8")
-    models, free = _parse_table(yaml.safe_load(text), "lan2cb/llm/prices.yaml")
-    return tuple(models.items()), frozenset(free)
-
-
-def load_prices(
-    path: str | Path | None = None, *, env: Mapping[str, str] | None = None
-) -> PriceTable:
-    """The package price table, extended and overridden by a user price file.
-
-    Args:
-        path: a YAML price file (see the module docstring); when None, the file named by the
-            ``LAN2CB_PRICES`` environment variable, if set.
-        env: the environment to read ``LAN2CB_PRICES`` from; ``os.environ`` when None.
-
-    Returns:
-        The merged :class:`PriceTable` (user entries win; free providers are the union).
-
-    Raises:
-        ValidationError: the user file is missing, not YAML, or malformed (one problem per field).
-
-    Example:
-        prices = load_prices("my_prices.yaml")
-    """
-    base_models, base_free = _package_table()
-    models = dict(base_models)
-    free = set(base_free)
-    if path is None:
-        path = (os.environ if env is None else env).get(PRICES_ENV) or None
-    if path is not None:
-        file = str(path)
-        try:
-            data = yaml.safe_load(Path(path).read_text(encoding="utf-8"))
-        except OSError as exc:
-            raise ValidationError(
-                [Problem("", f"cannot read the price file: {exc.strerror}", file)]
-            ) from None
-        except yaml.YAMLError as exc:
-            raise ValidationError([Problem("", f"not valid YAML: {exc}", file)]) from None
-        user_models, user_free = _parse_table(data, file)
-        models.update(user_models)
-        free |= user_free
-    return PriceTable(MappingProxyType(models), frozenset(free))
 
 
 def cost_usd(model: str, usage: Usage, prices: PriceTable | None = None) -> float | None:
@@ -254,6 +57,24 @@ def cost_usd(model: str, usage: Usage, prices: PriceTable | None = None) -> floa
     """
     price = (prices or load_prices()).price_for(model)
     return None if price is None else price.cost(usage)
+
+
+def is_reference(model: str) -> bool:
+    """True for the reference responses' provider: ``scripted/...``, or ``replay/scripted/...``.
+
+    Args:
+        model: a model label (``Provider.model`` or ``Response.model``).
+
+    Returns:
+        Whether the label names scripted (reference) responses.
+
+    Example:
+        is_reference("scripted/reference")  # True
+    """
+    provider, name = split_model(model.strip().lower())
+    if provider == "replay":
+        return is_reference(name)
+    return provider == "scripted"
 
 
 def estimate_usage(request: Request, text: str, model: str) -> Usage:
@@ -313,7 +134,9 @@ class _Tally:
 class UsageMeter:
     """Accumulates the usage and cost of every response, in total and per stage (thread-safe).
 
-    A cost is None ("unknown") as soon as one counted response had a model of unknown price.
+    A cost is None ("unknown") as soon as one counted response had a model of unknown price. The
+    total and each stage add the same per-call costs, so the stages' costs sum to the total (up to
+    the rounding to 1e-6 USD of :meth:`summary`).
 
     Attributes:
         prices: the price table costs are computed with (:func:`load_prices` when None).
@@ -325,17 +148,20 @@ class UsageMeter:
     prices: PriceTable | None = None
     _total: _Tally = field(default_factory=_Tally, init=False, repr=False)
     _stages: dict[str, _Tally] = field(default_factory=dict, init=False, repr=False)
+    _priced_as: dict[str, str] = field(default_factory=dict, init=False, repr=False)
     _lock: threading.Lock = field(default_factory=threading.Lock, init=False, repr=False)
 
     def __post_init__(self) -> None:
         if self.prices is None:
             self.prices = load_prices()
 
-    def add(self, response: Response) -> float | None:
+    def add(self, response: Response, *, priced_as: str | None = None) -> float | None:
         """Count one response.
 
         Args:
             response: a provider's response (its ``model`` chooses the price).
+            priced_as: price it as this model instead (reference responses at
+                :data:`REFERENCE_MODEL`); recorded in ``summary()["priced_as"]``.
 
         Returns:
             The cost of this call, USD (None when unknown).
@@ -343,8 +169,10 @@ class UsageMeter:
         Example:
             usd = meter.add(provider.complete(request))
         """
-        cost = cost_usd(response.model, response.usage, self.prices)
+        cost = cost_usd(priced_as or response.model, response.usage, self.prices)
         with self._lock:
+            if priced_as is not None:
+                self._priced_as[response.model] = priced_as
             self._total.add(response.usage, cost, response.latency_s)
             self._stages.setdefault(response.stage, _Tally()).add(
                 response.usage, cost, response.latency_s
@@ -388,7 +216,8 @@ class UsageMeter:
         Returns:
             ``{"calls", "errors", "input_tokens", "output_tokens", "cached_input_tokens",
             "cost_usd" (USD, None if unknown), "estimated" (any count estimated), "latency_s"
-            (summed, s), "by_stage": {stage: {the same keys}}}``.
+            (summed, s), "by_stage": {stage: {the same keys}}, "priced_as": {response model:
+            the model it was priced as}}`` (``priced_as`` empty unless ``add`` was told one).
 
         Example:
             result["llm"] = meter.summary()
@@ -396,4 +225,5 @@ class UsageMeter:
         with self._lock:
             out = self._total.as_dict()
             out["by_stage"] = {s: t.as_dict() for s, t in self._stages.items()}
+            out["priced_as"] = dict(self._priced_as)
         return out

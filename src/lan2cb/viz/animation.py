@@ -1,5 +1,7 @@
 """The run animation (``replay.gif``): arena, regions, obstacles, robot trails, objects, and the
-behavior tree's statuses over time (idle grey, running blue, finished green, failed red)."""
+behavior tree's statuses over time in a side panel (idle grey, running blue, finished green, failed
+red, stopped amber) with a legend of those colours; labels are fitted to the panel
+(:mod:`.tree_panel`)."""
 
 from __future__ import annotations
 
@@ -14,11 +16,14 @@ matplotlib.use("Agg")
 
 import matplotlib.pyplot as plt
 import numpy as np
+from matplotlib.axes import Axes
+from matplotlib.figure import Figure
 from PIL import Image
 
-from ..bt import STATUS_COLORS
 from ..world.model import World
+from .palette import STATUS_PALETTE
 from .picture import draw_world, robot_color
+from .tree_panel import draw_status_legend, draw_tree_panel
 
 
 @dataclass(frozen=True)
@@ -37,6 +42,29 @@ def _status_at(timeline: Sequence[StatusFrame], t: float) -> StatusFrame | None:
         else:
             break
     return current
+
+
+def make_figure(world: World, *, tree: bool) -> tuple[Figure, Axes, Axes | None]:
+    """The GIF's figure: the arena drawn on the left and, with ``tree``, an empty side panel.
+
+    Args:
+        world: the scene (its aspect ratio sets the figure's height).
+        tree: whether to add the tree panel.
+
+    Returns:
+        ``(figure, arena axes, panel axes or None)``; the panel's limits are 0..1, its axis off.
+    """
+    aspect = world.arena.height / world.arena.width
+    fig = plt.figure(figsize=(10.0 if tree else 6.0, max(3.8, 6 * aspect + 0.6)), dpi=80)
+    ax = fig.add_axes((0.07, 0.08, 0.52 if tree else 0.9, 0.84))
+    draw_world(ax, world)
+    if not tree:
+        return fig, ax, None
+    panel = fig.add_axes((0.62, 0.02, 0.37, 0.91))
+    panel.set_axis_off()
+    panel.set_xlim(0, 1)
+    panel.set_ylim(0, 1)
+    return fig, ax, panel
 
 
 def save_gif(
@@ -67,11 +95,7 @@ def save_gif(
     n_t = len(times)
     picks = np.unique(np.linspace(0, n_t - 1, min(max_frames, n_t)).round().astype(int))
     has_tree = bool(timeline)
-    width = 9.0 if has_tree else 6.0
-    aspect = world.arena.height / world.arena.width
-    fig = plt.figure(figsize=(width, max(3.5, 6 * aspect + 0.6)), dpi=80)
-    ax = fig.add_axes((0.07, 0.08, 0.6 if has_tree else 0.9, 0.84))
-    draw_world(ax, world)
+    fig, ax, tree_ax = make_figure(world, tree=has_tree)
     colors = [robot_color(world, i) for i in range(len(world.robots))]
     trails = [ax.plot([], [], "-", lw=0.8, color=c, alpha=0.6, animated=True)[0] for c in colors]
     robot_dots = ax.scatter(robots[0, :, 0], robots[0, :, 1], s=60, c=colors, edgecolors="black",
@@ -83,14 +107,10 @@ def save_gif(
                               c=[o.color for o in world.objects], edgecolors="black",
                               linewidths=0.3, zorder=4, animated=True)  # fmt: skip
         dynamic.append(obj_dots)
-    heading = fig.text(0.37 if has_tree else 0.52, 0.95, "", ha="center", fontsize=9, animated=True)
-    tree_ax = fig.add_axes((0.7, 0.08, 0.28, 0.84)) if has_tree else None
-    if tree_ax is not None:
-        tree_ax.set_axis_off()
-        tree_ax.set_xlim(0, 1)
-        tree_ax.set_ylim(0, 1)
+    heading = fig.text(0.33 if has_tree else 0.52, 0.95, "", ha="center", fontsize=9, animated=True)
     frames = []
     try:
+        legend_px = draw_status_legend(tree_ax)[1] if tree_ax is not None else 0.0
         fig.canvas.draw()  # the static background; redrawn only when the tree's statuses change
         background = fig.canvas.copy_from_bbox(fig.bbox)
         panel: list[Any] = []
@@ -101,7 +121,8 @@ def save_gif(
                 if status is not shown:
                     for artist in panel:
                         artist.remove()
-                    panel, shown = _tree_panel(tree_ax, status), status
+                    panel = draw_tree_panel(tree_ax, status.nodes, legend_px) if status else []
+                    shown = status
                     fig.canvas.draw()
                     background = fig.canvas.copy_from_bbox(fig.bbox)
             fig.canvas.restore_region(background)
@@ -129,9 +150,10 @@ def _write_gif(frames: list[np.ndarray], out: Path, fps: int) -> Path:
     """
     sample = [*frames[:: max(1, len(frames) // 8)], frames[-1]]
     swatch = np.zeros((8, sample[0].shape[1], 3), dtype=np.uint8)
-    for i, (fill, _) in enumerate(STATUS_COLORS.values()):
+    for i, (fill, stroke) in enumerate(STATUS_PALETTE.values()):
         rgb = [int(fill[k : k + 2], 16) for k in (1, 3, 5)]
         swatch[:, i * 20 : (i + 1) * 20] = rgb
+        swatch[:, i * 20 + 16 : (i + 1) * 20] = [int(stroke[k : k + 2], 16) for k in (1, 3, 5)]
     montage = Image.fromarray(np.concatenate([*sample, swatch], axis=0))
     palette = montage.quantize(colors=192, method=Image.Quantize.MEDIANCUT)
     images = [
@@ -139,29 +161,3 @@ def _write_gif(frames: list[np.ndarray], out: Path, fps: int) -> Path:
     ]
     images[0].save(out, save_all=True, append_images=images[1:], duration=1000 // fps, loop=0)
     return out
-
-
-def _tree_panel(ax: plt.Axes, frame: StatusFrame | None) -> list[Any]:
-    """Text artists (animated) listing the tree's nodes coloured by status."""
-    if frame is None:
-        return []
-    n = max(len(frame.nodes), 1)
-    step = min(0.06, 0.95 / n)
-    artists = []
-    for i, (label, status) in enumerate(frame.nodes):
-        artists.append(
-            ax.text(
-                0.02,
-                0.97 - (i + 0.5) * step,
-                label,
-                fontsize=max(5, min(8, int(step * 130))),
-                va="center",
-                family="monospace",
-                bbox={
-                    "boxstyle": "round,pad=0.2",
-                    "fc": STATUS_COLORS.get(status, ("white", "black"))[0],
-                    "ec": "none",
-                },
-            )
-        )
-    return artists

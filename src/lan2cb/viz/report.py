@@ -2,7 +2,8 @@
 
 The page shows the mission text, the metrics and the oracle's verdict, the behavior tree's statuses
 over simulated time (a Gantt chart coloured like the paper's figures: idle grey, running blue,
-finished green, failed red) and the final tree, the animation, every generated code unit, the LLM
+finished green, failed red; amber for a node stopped while running at the end of the run) and the
+final tree, the animation, every generated code unit, the LLM
 exchanges (folded) and the run's events (starts, triggers, finishes, replans, faults). Generated
 code and LLM text are untrusted: everything is HTML-escaped, the page has no scripts and its
 Content-Security-Policy forbids any network fetch; images are embedded as data URIs.
@@ -20,10 +21,10 @@ from typing import Any
 import yaml
 from jinja2 import Environment, PackageLoader, StrictUndefined
 
-from ..bt import STATUS_COLORS
 from ..errors import Lan2cbError
 from ..runtime.session import read_session
-from .report_tree import build_timeline, ids_text, status_colors, tree_view
+from .palette import legend_entries, status_colors
+from .report_tree import build_timeline, ids_text, tree_view
 
 REPORT_NAME = "report.html"
 """The report's file name inside a run folder."""
@@ -266,9 +267,13 @@ def load_run(run_dir: Path) -> dict[str, Any]:
             (float(e["t"]) for e in events if isinstance(e.get("t"), int | float)), default=0.0
         )
     analysis = next((e for e in events if e.get("event") == "analysis"), {})
-    units = [
-        {"name": p.name, "source": p.read_text(encoding="utf-8", errors="replace")}
-        for p in sorted((run_dir / "plan").glob("*.py"))
+    plan_dir = run_dir / "plan"
+    units = [  # the final plan's units, then those of nodes a replan replaced
+        {
+            "name": p.relative_to(plan_dir).as_posix(),
+            "source": p.read_text(encoding="utf-8", errors="replace"),
+        }
+        for p in [*sorted(plan_dir.glob("*.py")), *sorted(plan_dir.glob("superseded/*.py"))]
     ]
     name = str(record.get("mission") or mission.get("id") or run_dir.name)
     return {
@@ -291,7 +296,7 @@ def load_run(run_dir: Path) -> dict[str, Any]:
         "units": units,
         "llm": _llm_view(events),
         "events": _events_view(events),
-        "legend": [{"status": s, "fill": f, "stroke": k} for s, (f, k) in STATUS_COLORS.items()],
+        "legend": legend_entries(),
     }
 
 

@@ -1,6 +1,7 @@
 """The behavior-tree parts of the run report: each node's status over simulated time (from the
 session's ``tree`` events) and the final tree, as plain data for the report template, coloured with
-:data:`lan2cb.bt.STATUS_COLORS` (idle grey, running blue, finished green, failed red)."""
+:data:`lan2cb.viz.palette.STATUS_PALETTE` (idle grey, running blue, finished green, failed red, and
+amber for ``Stopped``: still running when the run ended)."""
 
 from __future__ import annotations
 
@@ -8,9 +9,7 @@ import math
 from collections.abc import Iterator
 from typing import Any
 
-from ..bt import STATUS_COLORS
-
-_NO_COLOR = ("#ffffff", "#9e9e9e")
+from .palette import status_colors
 
 __all__ = ["build_timeline", "ids_text", "status_colors", "tree_view"]
 
@@ -38,21 +37,6 @@ def ids_text(ids: list[Any]) -> str:
         parts.append(f"{ids[i]}–{ids[j]}" if j - i >= 2 else ", ".join(map(str, ids[i : j + 1])))
         i = j + 1
     return ", ".join(parts)
-
-
-def status_colors(status: Any) -> tuple[str, str]:
-    """The fill and stroke colours (hex RGB) of a node status; white and grey for an unknown one.
-
-    Args:
-        status: the status ("Idle", "Running", "Success" or "Failure").
-
-    Returns:
-        ``(fill, stroke)``.
-
-    Example:
-        fill, stroke = status_colors("Running")
-    """
-    return STATUS_COLORS.get(str(status), _NO_COLOR)
 
 
 def _walk(node: dict[str, Any], depth: int = 0) -> Iterator[tuple[int, dict[str, Any]]]:

@@ -11,8 +11,16 @@ import yaml
 
 from ..errors import Problem, ValidationError
 from ..files import read_text
-from .checks import check_world
-from .model import World
+from .checks import SceneParts, check_parts, check_world
+from .model import Arena, Obstacle, Region, Robot, StrictModel, World, WorldObject
+
+_ITEM_MODELS: dict[str, type[StrictModel]] = {
+    "robots": Robot,
+    "objects": WorldObject,
+    "regions": Region,
+    "obstacles": Obstacle,
+}
+"""The model of each item of the world's list fields."""
 
 
 def format_loc(loc: tuple[int | str, ...]) -> str:
@@ -62,25 +70,65 @@ def read_yaml(path: str | Path) -> Any:
         raise ValidationError([Problem(where, f"YAML syntax error: {reason}", str(p))]) from None
 
 
+def _valid(model: type[StrictModel], data: Any) -> Any:
+    """``data`` validated as ``model``, or None when it has a problem."""
+    try:
+        return model.model_validate(data)
+    except pydantic.ValidationError:
+        return None
+
+
+def scene_parts(data: dict[str, Any]) -> SceneParts:
+    """The parts of world data that are sound on their own, for the whole-scene checks.
+
+    Args:
+        data: world data that failed validation as a whole.
+
+    Returns:
+        The arena if it validates, every robot, object, region and obstacle that validates (with its
+        index), and every readable integer ``id`` (for the duplicate check).
+    """
+    parts = SceneParts(arena=_valid(Arena, data.get("arena")))
+    for name, model in _ITEM_MODELS.items():
+        items = data.get(name)
+        if not isinstance(items, list):
+            continue
+        sound = [(i, _valid(model, item)) for i, item in enumerate(items)]
+        setattr(parts, name, [(i, item) for i, item in sound if item is not None])
+        ids = []
+        for (i, item), raw in zip(sound, items, strict=True):
+            ident = (
+                item.id if item is not None else raw.get("id") if isinstance(raw, dict) else None
+            )
+            if isinstance(ident, int) and not isinstance(ident, bool):
+                ids.append((i, ident))
+        parts.ids[name] = ids
+    return parts
+
+
+def _prefixed(problems: list[Problem], prefix: str) -> list[Problem]:
+    if not prefix:
+        return problems
+    return [Problem(f"{prefix}.{p.path}" if p.path else prefix, p.reason) for p in problems]
+
+
 def world_from_data(data: Any, prefix: str = "") -> World:
     """Validate plain data (as read from YAML or JSON) into a :class:`World`.
 
-    Raises :class:`ValidationError` listing every problem: structural ones first; whole-scene checks
-    only run once the structure is sound.
+    Raises :class:`ValidationError` listing every problem in one pass: field problems first, then
+    the whole-scene problems (duplicate ids, regions outside the arena, ...) among the parts that
+    are sound on their own (see :func:`scene_parts`).
     """
     if not isinstance(data, dict):
         raise ValidationError([Problem(prefix, "expected a mapping with 'arena' and 'robots'")])
     try:
         world = World.model_validate(data)
     except pydantic.ValidationError as err:
-        raise ValidationError(problems_from_pydantic(err, prefix)) from None
+        problems = problems_from_pydantic(err) + check_parts(scene_parts(data))
+        raise ValidationError(_prefixed(problems, prefix)) from None
     problems = check_world(world)
     if problems:
-        if prefix:
-            problems = [
-                Problem(f"{prefix}.{p.path}" if p.path else prefix, p.reason) for p in problems
-            ]
-        raise ValidationError(problems)
+        raise ValidationError(_prefixed(problems, prefix))
     return world
 
 
