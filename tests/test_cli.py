@@ -80,3 +80,92 @@ def test_demo_bad_pen(tmp_path: Path) -> None:
     result = runner.invoke(app, ["demo", "--out", str(tmp_path), "--pen", "9"])
     assert result.exit_code == 2
     assert "no region with id 9" in result.stderr
+
+
+# ---------------------------------------------------------------- options that were ignored
+
+MISSIONS = Path(__file__).resolve().parent.parent / "data" / "missions"
+
+
+def test_base_url_without_a_model_is_refused(tmp_path: Path, monkeypatch) -> None:  # type: ignore[no-untyped-def]
+    for name in ("OPENAI_API_KEY", "LAN2CB_MODEL"):
+        monkeypatch.delenv(name, raising=False)
+    url = "http://127.0.0.1:9/v1"
+    mission = str(MISSIONS / "A01_visit_gather_enclose")
+    result = runner.invoke(app, ["run", mission, "--base-url", url, "--out", str(tmp_path / "r")])
+    assert result.exit_code == 2
+    assert result.stderr.startswith("error: --base-url needs a model: give --model NAME")
+    assert len(result.stderr.strip().splitlines()) == 1 and not (tmp_path / "r").exists()
+    result = runner.invoke(app, ["bench", "--base-url", url, "--out", str(tmp_path / "b")])
+    assert result.exit_code == 2 and result.stderr.startswith("error: --base-url needs --model")
+    # a model from the environment is a model: the URL is used (no call here: --max-calls 0)
+    monkeypatch.setenv("LAN2CB_MODEL", "my-model")
+    out = tmp_path / "env"
+    flags = ["--base-url", url, "--max-calls", "0", "--no-gif", "--out", str(out)]
+    result = runner.invoke(app, ["run", mission, *flags])
+    assert result.exit_code == 1, result.output
+    assert "with my-model" in result.stdout and "--base-url needs" not in result.output
+    assert json.loads((out / "result.json").read_text())["stop_reason"] == "budget"
+
+
+def test_world_with_a_mission_is_refused(tmp_path: Path) -> None:
+    folder = MISSIONS / "A01_visit_gather_enclose"
+    for mission in (folder, folder / "mission.yaml"):
+        result = runner.invoke(
+            app, ["run", str(mission), "--world", str(demo_world_path()), "--out", str(tmp_path)]
+        )
+        assert result.exit_code == 2
+        assert result.stderr.strip() == (
+            f"error: {mission}: --world is only for a plain-text mission (.txt, .md); a mission "
+            "folder or mission.yaml has its own world"
+        )
+
+
+def _bench_plan(*flags: str, out: Path) -> tuple[int, str]:
+    """Plan a bench without running any mission (--max-cost 0 starts none)."""
+    result = runner.invoke(
+        app,
+        ["bench", str(MISSIONS), "--template", "on", "--max-cost", "0", "--out", str(out), *flags],
+    )
+    return result.exit_code, result.output
+
+
+def test_bench_only_takes_several_ids(tmp_path: Path) -> None:
+    code, output = _bench_plan("--only", "A02", "--only", "B05", out=tmp_path / "a")
+    assert "benchmark: 2 missions x 1 configurations" in output, output
+    code, output = _bench_plan("--only", "A02, B05,C0", out=tmp_path / "b")
+    expected = 2 + sum(1 for p in MISSIONS.iterdir() if p.name.startswith("C0"))
+    assert f"benchmark: {expected} missions x" in output, output
+    code, output = _bench_plan("--only", "A02,Z99", "--only", "nothing", out=tmp_path / "c")
+    assert code == 2
+    assert output.strip().splitlines() == [
+        f"error: {MISSIONS}: --only 'Z99' matches no mission id",
+        f"error: {MISSIONS}: --only 'nothing' matches no mission id",
+    ]
+
+
+def test_bench_refuses_an_output_folder_another_bench_uses(tmp_path: Path) -> None:
+    import os
+
+    from lan2cb.runtime.folder import RunLock
+
+    out = tmp_path / "bench"
+    with RunLock(out, "benchmark"):
+        code, output = _bench_plan("--only", "A02", out=out)
+    assert code == 2
+    [line] = output.strip().splitlines()[-1:]
+    assert line.startswith(f"error: {out}: another lan2cb benchmark (process {os.getpid()}")
+    code, output = _bench_plan("--only", "A02", out=out)  # free again
+    assert "benchmark: 1 missions" in output and not (out / ".lock").exists()
+
+
+def test_an_interrupted_bench_run_is_not_done(tmp_path: Path) -> None:
+    from lan2cb.bench.runner import Config, is_done, plan_jobs
+
+    [job] = plan_jobs([MISSIONS / "A02_charging_pads_return"], [Config(None, True)], 1, tmp_path)
+    job.out.mkdir(parents=True)
+    assert not is_done(job)
+    (job.out / "result.json").write_text(json.dumps({"stop_reason": "interrupted"}))
+    assert not is_done(job)  # a rerun runs it again
+    (job.out / "result.json").write_text(json.dumps({"stop_reason": "max_time"}))
+    assert is_done(job)

@@ -13,6 +13,7 @@ from typer.testing import CliRunner
 from fake_openai import FakeOpenAI
 from lan2cb.cli import app
 from lan2cb.llm import ScriptedProvider, make_provider
+from lan2cb.llm.scripted import load_script
 from lan2cb.mission import load_mission
 from lan2cb.planner.pipeline import run_mission
 from lan2cb.runtime.session import read_session
@@ -224,3 +225,48 @@ def test_odd_dependency_replies_become_repair_reasons(reply: str, reason: str) -
     with pytest.raises(ValidationError) as info:
         parse_dependencies(reply)
     assert reason in str(info.value)
+
+
+def test_replies_cut_off_at_the_output_limit_are_repaired(tmp_path: Path) -> None:
+    mission = MISSIONS[0]
+    exchanges = reference_exchanges(mission, tmp_path)
+    stages = [e["stage"] for e in exchanges]
+    cut = {stages.index("tree"), stages.index("code")}
+    with FakeOpenAI() as fake:
+        for i, e in enumerate(exchanges):
+            text = e["response"]["text"]
+            if i in cut:
+                fake.add_reply(text[: len(text) // 2], usage=(100, 50), finish_reason="length")
+            fake.add_reply(text, usage=(100, 50))
+        _, record = run_mission(
+            load_mission(DATASET / mission), live_provider(fake), tmp_path / "live",
+            oracle=DATASET / mission / "oracle.py", gif=False,
+        )  # fmt: skip
+        assert fake.pending == 0
+    assert record["success"] is True
+    assert (record["llm"]["errors"], record["llm"]["repairs"]) == (2, 2)
+    events = [e for e in read_session(tmp_path / "live" / "session.jsonl") if e["event"] == "llm"]
+    repairs = [e for e in events if e["stage"].startswith("repair_")]
+    assert [e["stage"] for e in repairs] == ["repair_tree", "repair_code"]
+    for e in repairs:
+        assert "cut off at the output limit" in e["request"]["messages"][-1]["content"]
+
+
+def test_code_that_keeps_failing_ends_the_run_with_its_cause(tmp_path: Path) -> None:
+    mission = MISSIONS[0]
+    bad = "```python\n# node 2 execute\ndef execute(state, lib, memory):\n    return 1 / 0\n```"
+    responses = [
+        (s, t)
+        for s, t in load_script(DATASET / mission / "reference.yaml")[1]
+        if s in ("standardise", "dependencies", "tree")
+    ]
+    responses += [("code", bad), ("repair_code", bad), ("repair_code", bad)]
+    _, record = run_mission(
+        load_mission(DATASET / mission), ScriptedProvider.from_responses(responses),
+        tmp_path / "run", oracle=DATASET / mission / "oracle.py", gif=False,
+    )  # fmt: skip
+    assert record["success"] is False and record["stop_reason"] == "error"
+    message = record["message"]
+    assert "node2.execute: running it on the current state failed: ZeroDivisionError: " in message
+    assert "(line 3)" in message and "mission_finished: this unit is missing" in message
+    assert "Traceback" not in message

@@ -22,6 +22,7 @@ from lan2cb.runtime.session import SessionLog, read_session
 from lan2cb.sim import Trajectory
 
 EXAMPLES = Path(__file__).resolve().parent.parent / "examples" / "plans"
+DATASET = Path(__file__).resolve().parent.parent / "data" / "missions"
 runner = CliRunner()
 
 
@@ -58,9 +59,11 @@ def test_run_folder_contents(herd_run: Path) -> None:
         "errors",
         "repairs",
     }
+    # the final plan only: node 1 was replaced by the replan, its units are superseded
     units = sorted(p.name for p in (herd_run / "plan").glob("*.py"))
-    assert units == ["mission_finished.py", "node1_execute.py", "node1_finished.py", "node1_trigger.py",
-                     "node2_execute.py", "node2_finished.py"]  # fmt: skip
+    assert units == ["mission_finished.py", "node2_execute.py", "node2_finished.py"]
+    superseded = sorted(p.name for p in (herd_run / "plan" / "superseded").glob("*.py"))
+    assert superseded == ["002_node1_execute.py", "003_node1_trigger.py", "004_node1_finished.py"]
     kinds = [e["event"] for e in read_session(herd_run / "session.jsonl")]
     for kind in (
         "run_start",
@@ -187,3 +190,217 @@ def test_run_without_plan_or_llm_is_bad_input(
     assert result.exit_code == 2
     assert "no LLM configured (--model, LAN2CB_MODEL or OPENAI_API_KEY)" in result.stderr
     assert "no reference.yaml to replay" in result.stderr
+
+
+# -- claiming a run folder: no mixing, --force, the lock ------------------------------------------
+
+
+def run_plan(root: Path, out: Path, *extra: str):  # type: ignore[no-untyped-def]
+    return runner.invoke(app, ["run", str(root), "--out", str(out), "--no-gif", *extra])
+
+
+def test_a_non_empty_out_is_refused_and_force_replaces_the_earlier_run(tmp_path: Path) -> None:
+    out = tmp_path / "run"
+    shutil.copytree(EXAMPLES / "herd_switch_pen", tmp_path / "herd")
+    first = run_plan(tmp_path / "herd", out)
+    assert first.exit_code == 0, first.output
+    (out / "replay.gif").write_bytes(b"GIF89a stale")  # an earlier run's picture
+    (out / "plan" / "node7_execute.py").write_text("stale")
+    again = run_plan(EXAMPLES / "visit_gather_enclose", out)
+    assert again.exit_code == 2
+    assert again.stderr.strip().splitlines() == [
+        f"error: {out}: the run folder is not empty (use --force to replace it)"
+    ]
+    assert json.loads((out / "result.json").read_text())["mission"] == "herd_switch_pen"
+    forced = run_plan(EXAMPLES / "visit_gather_enclose", out, "--force")
+    assert forced.exit_code == 0, forced.output
+    assert json.loads((out / "result.json").read_text())["mission"] == "visit_gather_enclose"
+    assert not (out / "replay.gif").exists() and not (out / "plan" / "node7_execute.py").exists()
+    assert not (out / "plan" / "superseded").exists()  # the herd run's replan is gone too
+    assert [e["event"] for e in read_session(out / "session.jsonl")].count("run_start") == 1
+
+
+@pytest.mark.parametrize(
+    "contents, reason",
+    [
+        ({"notes.txt": "mine"}, "holds notes.txt, which no run writes"),
+        ({"mission.yaml": "id: x", "plan/bt.json": "{}"}, "has no session.jsonl or result.json"),
+        ({"session.jsonl": "", "oracle.py": ""}, "holds oracle.py, which no run writes"),
+    ],
+)
+def test_force_never_deletes_what_a_run_did_not_write(
+    tmp_path: Path, contents: dict[str, str], reason: str
+) -> None:
+    out = tmp_path / "folder"
+    for name, text in contents.items():
+        (out / name).parent.mkdir(parents=True, exist_ok=True)
+        (out / name).write_text(text)
+    result = run_plan(EXAMPLES / "visit_gather_enclose", out, "--force")
+    assert result.exit_code == 2
+    assert (
+        f"error: {out}: --force replaces only a run folder, and this one {reason}" in result.stderr
+    )
+    assert all((out / name).is_file() for name in contents)
+    assert not (out / ".lock").exists()
+
+
+def test_force_refuses_the_current_and_home_folders(
+    tmp_path: Path, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    from lan2cb.errors import RunFolderError
+    from lan2cb.runtime.folder import claim_run_folder
+
+    inner = tmp_path / "work" / "here"
+    inner.mkdir(parents=True)
+    (inner / "session.jsonl").write_text("")
+    monkeypatch.chdir(inner)
+    with pytest.raises(RunFolderError, match="will not replace the current folder"):
+        claim_run_folder(Path("."), force=True)
+    with pytest.raises(RunFolderError, match="which holds the current folder"):
+        claim_run_folder(tmp_path / "work", force=True)
+    monkeypatch.setenv("HOME", str(tmp_path / "work"))
+    monkeypatch.chdir(tmp_path)
+    with pytest.raises(RunFolderError, match="will not replace your home folder"):
+        claim_run_folder(tmp_path / "work", force=True)
+    with pytest.raises(RunFolderError, match="will not replace the root folder"):
+        claim_run_folder(Path("/"), force=True)
+    assert (inner / "session.jsonl").is_file()
+
+
+def test_a_second_run_into_a_busy_folder_is_refused(tmp_path: Path) -> None:
+    from lan2cb.runtime.folder import RunLock
+
+    out = tmp_path / "run"
+    with RunLock(out, "run"):
+        result = run_plan(EXAMPLES / "visit_gather_enclose", out)
+        assert result.exit_code == 2
+        [line] = result.stderr.strip().splitlines()
+        assert line.startswith(f"error: {out}: another lan2cb run (process {os.getpid()}: ")
+        assert line.endswith("is using this folder; wait for it to end or choose another --out")
+    assert not (out / ".lock").exists()
+    assert run_plan(EXAMPLES / "visit_gather_enclose", out).exit_code == 0
+
+
+def test_render_and_replay_of_a_folder_being_written_are_refused(
+    herd_run: Path, tmp_path: Path
+) -> None:
+    from lan2cb.runtime.folder import RunLock
+
+    copy = tmp_path / "copy"
+    shutil.copytree(herd_run, copy)
+    with RunLock(copy, "run"):
+        for command in (["render", str(copy), "--no-gif"], ["replay", str(copy)]):
+            result = runner.invoke(app, command)
+            assert result.exit_code == 2, result.output
+            assert f"error: {copy}: another lan2cb run (process {os.getpid()}" in result.stderr
+    rendered = runner.invoke(app, ["render", str(copy), "--no-gif"])
+    assert rendered.exit_code == 0 and f"wrote {copy / 'report.html'}" in rendered.output
+
+
+def test_the_lock_is_held_across_processes(tmp_path: Path) -> None:
+    out = tmp_path / "run"
+    holder = subprocess.Popen(
+        [sys.executable, "-c", "import sys, time; from pathlib import Path; "
+         "from lan2cb.runtime.folder import RunLock; lock = RunLock(Path(sys.argv[1])); "
+         "lock.acquire(); print('held', flush=True); time.sleep(60)", str(out)],
+        stdout=subprocess.PIPE, text=True,
+    )  # fmt: skip
+    try:
+        assert holder.stdout is not None and holder.stdout.readline().strip() == "held"
+        result = run_plan(EXAMPLES / "visit_gather_enclose", out)
+        assert result.exit_code == 2
+        assert f"another lan2cb run (process {holder.pid}" in result.stderr
+    finally:
+        holder.kill()
+        holder.wait()
+    # the kernel released the dead holder's lock; its .lock file is not a run's content
+    assert run_plan(EXAMPLES / "visit_gather_enclose", out).exit_code == 0
+
+
+def test_replay_into_a_non_empty_out_needs_force(herd_run: Path, tmp_path: Path) -> None:
+    out = tmp_path / "again"
+    assert runner.invoke(app, ["replay", str(herd_run), "--out", str(out)]).exit_code == 0
+    refused = runner.invoke(app, ["replay", str(herd_run), "--out", str(out)])
+    assert refused.exit_code == 2
+    assert (
+        f"error: {out}: the run folder is not empty (use --force to replace it)" in refused.stderr
+    )
+    forced = runner.invoke(app, ["replay", str(herd_run), "--out", str(out), "--force"])
+    assert forced.exit_code == 0, forced.output
+    # the default target, RUN_DIR/replay, is replaced each time
+    for _ in range(2):
+        assert runner.invoke(app, ["replay", str(herd_run)]).exit_code == 0
+
+
+# -- run folders are self-contained ------------------------------------------------------------------
+
+
+def test_validate_a_run_folder_checks_its_final_plan(herd_run: Path, tmp_path: Path) -> None:
+    result = runner.invoke(app, ["validate", str(herd_run)])
+    assert result.exit_code == 0, result.output
+    assert f"ok: {herd_run}: run folder of mission 'herd_switch_pen'" in result.output
+    assert (
+        "final plan: tree of 2 nodes, 3 code units (3 superseded units not checked)"
+        in result.output
+    )
+    assert "the run ended: mission_finished" in result.output
+    copy = tmp_path / "copy"
+    shutil.copytree(herd_run, copy)
+    stale = copy / "plan" / "superseded" / "002_node1_execute.py"
+    stale.rename(copy / "plan" / "node1_execute.py")
+    bad = runner.invoke(app, ["validate", str(copy / "plan")])
+    assert bad.exit_code == 2
+    assert (
+        f"error: {copy / 'plan' / 'node1_execute.py'}: the final tree has no node 1" in bad.stderr
+    )
+
+
+def test_running_a_run_folder_runs_its_mission_again(
+    tmp_path: Path, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    monkeypatch.delenv("LAN2CB_MODEL", raising=False)
+    monkeypatch.delenv("OPENAI_API_KEY", raising=False)
+    source = tmp_path / "vge"
+    shutil.copytree(EXAMPLES / "visit_gather_enclose", source)
+    first = run_plan(source, tmp_path / "first")
+    assert first.exit_code == 0, first.output
+    assert json.loads((tmp_path / "first" / "result.json").read_text())["source"] == str(source)
+    monkeypatch.chdir(tmp_path)
+    again = runner.invoke(app, ["run", str(tmp_path / "first"), "--no-gif"])
+    assert again.exit_code == 0, again.output
+    assert (
+        f"running the mission of run folder {tmp_path / 'first'} again (its hand-written plan), "
+        f"from its source {source}" in again.output
+    )
+    [fresh] = list((tmp_path / "runs").iterdir())
+    assert fresh.name.startswith("visit_gather_enclose-")
+    record = json.loads((fresh / "result.json").read_text())
+    assert record["source"] == str(source) and record["mission_finished"]
+    shutil.rmtree(source)
+    gone = runner.invoke(app, ["run", str(tmp_path / "first"), "--no-gif"])
+    assert gone.exit_code == 2
+    assert f"its source {source} is gone, so there is no reference.yaml" in gone.output
+    assert "no LLM configured" in gone.stderr
+
+
+def test_a_plan_folder_with_an_oracle_is_judged(tmp_path: Path) -> None:
+    root = copy_plan(tmp_path)
+    shutil.copy(DATASET / "A01_visit_gather_enclose" / "oracle.py", root / "oracle.py")
+    result = run_plan(root, tmp_path / "run", "--plan")
+    assert result.exit_code == 0, result.output
+    record = json.loads((tmp_path / "run" / "result.json").read_text())
+    assert record["success"] is True and record["oracle"] == str(root / "oracle.py")
+    assert "oracle: success: regions 0-2 visited" in result.output
+
+
+def test_a_run_that_never_started_says_why(tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:
+    monkeypatch.delenv("LAN2CB_MODEL", raising=False)
+    monkeypatch.delenv("OPENAI_API_KEY", raising=False)
+    out = tmp_path / "run"
+    mission = DATASET / "A01_visit_gather_enclose"
+    result = runner.invoke(app, ["run", str(mission), "--out", str(out), "--max-calls", "0"])
+    assert result.exit_code == 1
+    lines = result.output.splitlines()
+    assert any(line.startswith("the run never started: budget (") for line in lines), lines
+    assert "oracle: failure: the run never started (budget)" in lines
+    assert (out / "report.html").is_file()

@@ -1,13 +1,15 @@
 """The ``lan2cb`` command line.
 
-Exit status: 0 success, 1 ran but failed, 2 bad input (one clear line per problem, no traceback).
+Exit status: 0 success, 1 ran but failed, 2 bad input (one clear line per problem, no traceback),
+130 interrupted (SIGINT or SIGTERM: the run stops within a second or two and its folder is still
+written, result.json and report.html included).
 """
 
 from __future__ import annotations
 
 import json
 from pathlib import Path
-from typing import Annotated
+from typing import TYPE_CHECKING, Annotated
 
 import typer
 from rich.console import Console
@@ -17,6 +19,10 @@ from . import __version__
 from .errors import Lan2cbError, ValidationError
 from .mission import Mission
 from .world import load_world, world_json_schema
+
+if TYPE_CHECKING:
+    from .runtime.rerun import Rerun
+    from .runtime.stopping import StopRequest
 
 app = typer.Typer(
     name="lan2cb",
@@ -179,13 +185,38 @@ def _progress(console: Console) -> Progress:
 def _default_out(name: str) -> Path:
     from datetime import datetime
 
-    return Path("runs") / f"{name}-{datetime.now().strftime('%Y%m%d-%H%M%S')}"
+    base = Path("runs") / f"{name}-{datetime.now().strftime('%Y%m%d-%H%M%S')}"
+    path, n = base, 1
+    while path.exists():  # two runs of one mission in the same second
+        n += 1
+        path = base.with_name(f"{base.name}-{n}")
+    return path
+
+
+def _stop_signals(ctx: typer.Context) -> StopRequest:
+    """Route SIGINT/SIGTERM to a stop request until the command ends (see
+    :mod:`lan2cb.runtime.stopping`; once a signal came they stay routed, so a second Ctrl-C
+    cannot raise while the interpreter exits)."""
+    from .runtime.stopping import stop_on_signals
+
+    return ctx.with_resource(stop_on_signals(linger=True))
+
+
+def _given(ctx: typer.Context, name: str) -> bool:
+    """True if the option ``name`` was given on the command line (not its default)."""
+    source = ctx.get_parameter_source(name)
+    return source is not None and source.name not in ("DEFAULT", "DEFAULT_MAP")
 
 
 @app.command()
 def run(
+    ctx: typer.Context,
     mission: Annotated[
-        Path, typer.Argument(help="A mission folder, a mission.yaml, or a text file with --world.")
+        Path,
+        typer.Argument(
+            help="A mission folder, a mission.yaml, a text file with --world, or a run folder "
+            "(runs its mission again, with its recorded options unless given here)."
+        ),
     ],
     model: Annotated[
         str | None,
@@ -197,6 +228,16 @@ def run(
     base_url: Annotated[
         str | None, typer.Option(help="OpenAI-compatible server URL (default: the preset's).")
     ] = None,
+    llm_timeout: Annotated[
+        float,
+        typer.Option(
+            "--llm-timeout",
+            metavar="SECONDS",
+            help="Longest time of one LLM call, retries and waits included; a server that "
+            "stalls or trickles bytes then fails the call with a one-line reason (not used by "
+            "--model manual).",
+        ),
+    ] = 300.0,
     world: Annotated[
         Path | None, typer.Option(help="World file, for a plain-text mission.")
     ] = None,
@@ -218,6 +259,14 @@ def run(
     out: Annotated[
         Path | None, typer.Option(help="Run folder (default: runs/<id>-<time>).")
     ] = None,
+    force: Annotated[
+        bool,
+        typer.Option(
+            "--force",
+            help="Replace the earlier run in a non-empty --out (only a run folder: nothing "
+            "else is deleted).",
+        ),
+    ] = False,
     seed: Annotated[int | None, typer.Option(help="Simulator seed (default: the world's).")] = None,
     gif: Annotated[bool, typer.Option("--gif/--no-gif", help="Draw replay.gif.")] = True,
     max_time: Annotated[
@@ -243,11 +292,28 @@ def run(
     from .runtime.runfolder import run_plan_folder
 
     console = _out()
+    stop = _stop_signals(ctx)
     try:
-        meta, root = _load_mission_arg(mission, world)
+        if base_url is not None and (model or configured_model()) is None:
+            raise Lan2cbError(_BASE_URL_NEEDS_MODEL)
+        if not llm_timeout > 0:
+            raise Lan2cbError(f"--llm-timeout must be more than 0 seconds, got {llm_timeout:g}")
+        rerun = _rerun(mission, world, console)
+        if rerun is not None:  # a run folder: its mission again, with its recorded options
+            from .mission import load_mission
+
+            meta, root = load_mission(rerun.mission_file), rerun.source
+            template = template if _given(ctx, "template") else rerun.template
+            faithful = faithful if _given(ctx, "faithful") else rerun.faithful
+            max_repairs = max_repairs if _given(ctx, "max_repairs") else rerun.max_repairs
+            plan_only = plan_only or (rerun.plan and not model and root is not None)
+        else:
+            meta, root = _load_mission_arg(mission, world)
         target = out or _default_out(meta.id)
         limit = max_time or meta.limits.max_time
-        chosen = model or configured_model()
+        chosen = (
+            rerun.pick_model(model, configured_model()) if rerun else model or configured_model()
+        )
         has_plan = root is not None and (root / "plan").is_dir()
         reference = root / "reference.yaml" if root is not None else None
         oracle = root / "oracle.py" if root is not None and (root / "oracle.py").is_file() else None
@@ -258,7 +324,8 @@ def run(
             wall = _wall_limit(max_wall, manual=False)
             runner = lambda tick: run_plan_folder(  # noqa: E731
                 root, target, seed=seed, gif=gif, max_time=max_time,
-                condition_every=condition_every, on_tick=tick, max_wall=wall,
+                condition_every=condition_every, on_tick=tick, max_wall=wall, force=force,
+                stop=stop,
             )  # fmt: skip
         else:
             if chosen is None:
@@ -277,6 +344,7 @@ def run(
                 provider = make_provider(
                     chosen, base_url=base_url, manual_dir=target / "manual",
                     notify=lambda line: console.print(line, markup=False),
+                    total_timeout_s=llm_timeout,
                 )  # fmt: skip
                 console.print(f"planning {meta.id!r} with {provider.model}", markup=False)
                 if provider.model == "manual":
@@ -290,7 +358,8 @@ def run(
             wall = _wall_limit(max_wall, manual=provider.model == "manual")
             runner = lambda tick: run_mission(  # noqa: E731
                 meta, provider, target, options=options, oracle=oracle, seed=seed, gif=gif,
-                max_time=max_time, max_wall=wall, on_tick=tick,
+                max_time=max_time, max_wall=wall, on_tick=tick, force=force, stop=stop,
+                source=root,
             )  # fmt: skip
         with _progress(console) as progress:
             task = progress.add_task("running", total=limit)
@@ -298,10 +367,16 @@ def run(
     except Lan2cbError as exc:
         raise fail_bad_input(exc) from None
     _report(console, record, target)
-    if record.get("stop_reason") == "interrupted":
+    if record.get("stop_reason") == "interrupted" or stop.requested:
         raise typer.Exit(EXIT_INTERRUPTED)
     ok = record["success"] if record.get("success") is not None else record["mission_finished"]
     raise typer.Exit(EXIT_OK if ok else EXIT_FAILED)
+
+
+_BASE_URL_NEEDS_MODEL = (
+    "--base-url needs a model: give --model NAME (or set LAN2CB_MODEL); without one no server is "
+    "called (the reference responses or the hand-written plan are used)"
+)
 
 
 def _wall_limit(value: float | None, *, manual: bool) -> float | None:
@@ -313,10 +388,34 @@ def _wall_limit(value: float | None, *, manual: bool) -> float | None:
     return None if value == 0 else float(value)
 
 
+def _rerun(path: Path, world: Path | None, console: Console) -> Rerun | None:
+    """How to run a run folder's mission again (None: ``path`` is not a run folder)."""
+    from .runtime.folder import is_run_folder
+    from .runtime.rerun import load_rerun
+
+    if path.name == "mission.yaml" and is_run_folder(path.parent):
+        path = path.parent  # a run folder's mission.yaml: the run folder
+    if not is_run_folder(path):
+        return None
+    if world is not None:
+        raise Lan2cbError(
+            f"{path}: --world is only for a plain-text mission; a run folder has its own"
+        )
+    rerun = load_rerun(path)
+    for note in rerun.notes:
+        console.print(note, markup=False)
+    return rerun
+
+
 def _load_mission_arg(path: Path, world: Path | None) -> tuple[Mission, Path | None]:
     """The mission a ``run`` argument names, and its folder (None for a plain-text mission)."""
     from .mission import Mission, load_mission, mission_path
 
+    if world is not None and (path.is_dir() or path.suffix in (".yaml", ".yml")):
+        raise Lan2cbError(
+            f"{path}: --world is only for a plain-text mission (.txt, .md); a mission folder or "
+            "mission.yaml has its own world"
+        )
     if path.suffix in (".txt", ".md") or (world is not None and path.is_file()):
         if world is None:
             raise Lan2cbError(f"{path}: a plain-text mission needs --world WORLD.yaml")
@@ -331,6 +430,7 @@ def _load_mission_arg(path: Path, world: Path | None) -> tuple[Mission, Path | N
 
 @app.command()
 def bench(
+    ctx: typer.Context,
     dataset: Annotated[Path, typer.Argument(help="Folder of mission folders.")] = Path(
         "data/missions"
     ),
@@ -340,6 +440,15 @@ def bench(
         typer.Option(help="LLM to benchmark (default: the missions' reference responses)."),
     ] = None,
     base_url: Annotated[str | None, typer.Option(help="OpenAI-compatible server URL.")] = None,
+    llm_timeout: Annotated[
+        float,
+        typer.Option(
+            "--llm-timeout",
+            metavar="SECONDS",
+            help="Longest time of one LLM call, retries and waits included; a server that "
+            "stalls or trickles bytes then fails the call (and that run) with a one-line reason.",
+        ),
+    ] = 300.0,
     template: Annotated[
         str, typer.Option(help="Expert template: both (the paper's ablation), on or off.")
     ] = "both",
@@ -352,7 +461,11 @@ def bench(
         float | None, typer.Option(help="Stop starting runs once this many USD are spent.")
     ] = None,
     only: Annotated[
-        str | None, typer.Option(help="Only missions whose id contains this text.")
+        list[str] | None,
+        typer.Option(
+            help="Only missions whose id contains this text; repeat it or separate texts with "
+            "commas (--only A02,B05) for several. A text that matches no mission is an error."
+        ),
     ] = None,
     max_wall: Annotated[
         float | None,
@@ -362,7 +475,12 @@ def bench(
     """Benchmark missions x runs x configurations; writes bench.json, bench.md and index.html."""
     from .bench.runner import Config, config_dicts, discover, execute_jobs, plan_jobs
     from .bench.table import aggregate, render_markdown
+    from .runtime.folder import RunLock
 
+    if not llm_timeout > 0:
+        raise fail_bad_input(
+            Lan2cbError(f"--llm-timeout must be more than 0 seconds, got {llm_timeout:g}")
+        )
     choices = {"both": (True, False), "on": (True,), "off": (False,)}
     if template not in choices or faithful not in choices:
         raise fail_bad_input(Lan2cbError("--template and --faithful take both, on or off"))
@@ -372,16 +490,24 @@ def bench(
                 "bench does not take --model manual; answer by hand with 'lan2cb run MISSION --model manual'"
             )
         )
+    if base_url is not None and model is None:
+        raise fail_bad_input(
+            Lan2cbError(
+                "--base-url needs --model NAME: without one bench replays the missions' reference "
+                "responses and calls no server"
+            )
+        )
     console = _out()
     try:
-        missions = [m for m in discover(dataset) if only is None or only in m.name]
-        if not missions:
-            raise Lan2cbError(f"no mission id contains {only!r}")
+        missions = discover(dataset, only=[t for o in only or [] for t in o.split(",")])
         chosen = model or None
         configs = [
             Config(chosen, t, f, base_url) for t in choices[template] for f in choices[faithful]
         ]
-        job_list = plan_jobs(missions, configs, runs, out, _wall_limit(max_wall, manual=False))
+        job_list = plan_jobs(missions, configs, runs, out, _wall_limit(max_wall, manual=False),
+                             llm_timeout=llm_timeout)  # fmt: skip
+        ctx.with_resource(RunLock(out, "benchmark"))  # one benchmark per output folder at a time
+        stop = _stop_signals(ctx)
         label = chosen or "the reference responses (fixtures, not a model's score)"
         console.print(
             f"benchmark: {len(missions)} missions x {len(configs)} configurations x {runs} runs "
@@ -392,7 +518,7 @@ def bench(
         with Progress(TextColumn("{task.description}"), BarColumn(), TextColumn("{task.completed}/{task.total} runs"),
                       TimeElapsedColumn(), console=console, transient=True) as progress:  # fmt: skip
             task = progress.add_task("benchmark", total=len(job_list))
-            for rec in execute_jobs(job_list, workers=jobs, max_cost=max_cost):
+            for rec in execute_jobs(job_list, workers=jobs, max_cost=max_cost, stop=stop):
                 records.append(rec)
                 progress.update(
                     task,
@@ -401,6 +527,8 @@ def bench(
                 )
     except Lan2cbError as exc:
         raise fail_bad_input(exc) from None
+    interrupted = [r for r in records if r.get("stop_reason") == "interrupted"]
+    records = [r for r in records if r.get("stop_reason") != "interrupted"]  # not done: rerun
     table = aggregate([r for r in records if "category" in r])
     table["configs"] = config_dicts(configs)
     table["dataset"] = str(dataset)
@@ -416,6 +544,14 @@ def bench(
     console.print(
         f"{ok}/{done} runs succeeded; wrote {out / 'bench.json'}, {out / 'bench.md'}", markup=False
     )
+    if stop.requested:
+        console.print(
+            f"{stop.message()}: {done} runs done, {len(interrupted)} interrupted, "
+            f"{len(job_list) - done - len(interrupted)} not started; the same command runs the "
+            "rest",
+            markup=False,
+        )
+        raise typer.Exit(EXIT_INTERRUPTED)
     if done < len(job_list):
         console.print(
             f"stopped early: {len(job_list) - done} runs not started (cost cap)", markup=False
@@ -449,14 +585,21 @@ def doctor() -> None:
 
 @app.command()
 def render(
+    ctx: typer.Context,
     run_dir: Annotated[Path, typer.Argument(help="A run folder.")],
     gif: Annotated[bool, typer.Option("--gif/--no-gif", help="Redraw replay.gif too.")] = True,
 ) -> None:
-    """(Re)draw a run folder's replay.gif and report.html."""
+    """(Re)draw a run folder's replay.gif and report.html (the folder is locked meanwhile;
+    Ctrl-C skips the GIF and still writes the report)."""
+    from .errors import Interrupted
     from .runtime.runfolder import render as render_run
 
+    stop = _stop_signals(ctx)
     try:
-        written = render_run(run_dir, gif=gif)
+        written = render_run(run_dir, gif=gif, stop=stop)
+    except Interrupted as exc:
+        _out().print(str(exc), markup=False)
+        raise typer.Exit(EXIT_INTERRUPTED) from None
     except Lan2cbError as exc:
         raise fail_bad_input(exc) from None
     for path in written:
@@ -470,22 +613,36 @@ def _llm_replayer(run_dir: Path, out: Path, gif: bool) -> tuple:
 
 
 def _report(console: Console, record: dict, target: Path) -> None:
+    """The end of a run on the console: how it ended and why (every failure names its reason),
+    the LLM usage, the oracle's verdict and the run folder."""
     if record.get("assumptions"):
         console.print("assumptions (values the mission text left open):", markup=False)
         for item in record["assumptions"]:
             console.print(f"  - {item}", markup=False)
     reason = record.get("stop_message") or record.get("message")
     why = f" ({reason})" if reason else ""
-    verdict = (
-        "mission finished"
-        if record["mission_finished"]
-        else f"stopped: {record['stop_reason']}{why}"
-    )
-    console.print(
-        f"{verdict} after {record['sim_time_s']:.1f} s simulated ({record['ticks']} ticks, "
-        f"{record['wall_s']:.1f} s wall); faults {record['faults']}, replans {record['replans']}",
-        markup=False,
-    )
+    started = record.get("started", True)
+    if record["mission_finished"]:
+        verdict = "mission finished"
+    elif record.get("stop_reason") == "interrupted":  # "stopped: interrupted by SIGINT ..."
+        verdict = (
+            f"stopped: {reason}"
+            if (reason or "").startswith("interrupted")
+            else f"stopped: interrupted{why}"
+        )
+    elif not started:
+        verdict = f"the run never started: {record['stop_reason']}{why}"
+    else:
+        verdict = f"stopped: {record['stop_reason']}{why}"
+    if started:
+        console.print(
+            f"{verdict} after {record['sim_time_s']:.1f} s simulated ({record['ticks']} ticks, "
+            f"{record['wall_s']:.1f} s wall); faults {record['faults']}, replans "
+            f"{record['replans']}",
+            markup=False,
+        )
+    else:
+        console.print(verdict, markup=False)
     llm = record.get("llm") or {}
     if llm.get("calls"):
         cost = llm.get("cost_usd")
@@ -502,23 +659,36 @@ def _report(console: Console, record: dict, target: Path) -> None:
             f"oracle: {'success' if record['success'] else 'failure'}: {record.get('verdict', '')}",
             markup=False,
         )
+    if record.get("gif_skipped"):
+        console.print(f"replay.gif {record['gif_skipped']}", markup=False)
     console.print(f"run folder: {target}", markup=False)
 
 
 @app.command()
 def replay(
+    ctx: typer.Context,
     run_dir: Annotated[Path, typer.Argument(help="A run folder written by 'lan2cb run'.")],
-    out: Annotated[Path | None, typer.Option(help="Where to write the replay run.")] = None,
+    out: Annotated[
+        Path | None,
+        typer.Option(help="Where to write the replay run (default: RUN_DIR/replay, replaced)."),
+    ] = None,
+    force: Annotated[
+        bool, typer.Option("--force", help="Replace the earlier run in a non-empty --out.")
+    ] = False,
     gif: Annotated[bool, typer.Option("--gif/--no-gif", help="Draw replay.gif.")] = False,
 ) -> None:
     """Re-run a recorded run without any LLM and check it reproduces the same trajectory."""
-    from .runtime.runfolder import replay as replay_run
+    from .runtime.replay import replay as replay_run
 
     console = _out()
+    stop = _stop_signals(ctx)
     try:
-        report = replay_run(run_dir, out, gif=gif, llm_replay=_llm_replayer)
+        report = replay_run(run_dir, out, gif=gif, llm_replay=_llm_replayer, force=force, stop=stop)
     except Lan2cbError as exc:
         raise fail_bad_input(exc) from None
+    if report.record.get("stop_reason") == "interrupted" or stop.requested:
+        _report(console, report.record, out or run_dir / "replay")
+        raise typer.Exit(EXIT_INTERRUPTED)
     if report.identical:
         console.print(f"replay identical to the recording ({report.ticks} frames)", markup=False)
     else:

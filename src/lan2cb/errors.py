@@ -71,6 +71,15 @@ class Interrupted(Lan2cbError):
     reason ``interrupted``."""
 
 
+class RunFolderError(Lan2cbError):
+    """A run folder cannot be used: it is not empty (and ``--force`` was not given), it is not
+    safe to replace, or another run is using it (:class:`RunFolderBusy`)."""
+
+
+class RunFolderBusy(RunFolderError):
+    """Another lan2cb process holds the run folder's lock."""
+
+
 class LLMError(Lan2cbError):
     """An LLM call failed for good (after retries), or a provider was misused.
 

@@ -3,16 +3,21 @@ cap; results aggregated into the paper's Table I (``bench.json``, ``bench.md``).
 
 from __future__ import annotations
 
+import contextlib
 import json
 import os
+import signal
+import time
 from collections.abc import Callable, Iterator
 from concurrent.futures import FIRST_COMPLETED, Future, ProcessPoolExecutor, wait
+from concurrent.futures.process import BrokenProcessPool
 from dataclasses import asdict, dataclass
 from pathlib import Path
 from typing import Any
 
 from ..errors import Lan2cbError, Problem, ValidationError
 from ..mission import load_mission
+from ..runtime.stopping import StopRequest
 
 
 @dataclass(frozen=True)
@@ -42,10 +47,17 @@ class Job:
     out: Path
     max_wall: float | None = None
     """Wall-clock limit of the run's executive, seconds (None: no limit)."""
+    llm_timeout: float | None = None
+    """Longest time of one LLM call, retries included (``--llm-timeout``), seconds (None: the
+    provider's default)."""
 
 
-def discover(dataset: Path) -> list[Path]:
-    """The mission folders of a dataset (folders holding a mission.yaml), sorted by id."""
+def discover(dataset: Path, only: list[str] | tuple[str, ...] = ()) -> list[Path]:
+    """The mission folders of a dataset (folders holding a mission.yaml), sorted by id.
+
+    ``only``: keep the missions whose id contains any of these texts (blank ones are ignored; none:
+    keep all); a text that matches no mission is a :class:`ValidationError` naming it.
+    """
     if not dataset.is_dir():
         raise ValidationError([Problem("", "not a dataset folder", str(dataset))])
     missions = sorted(p for p in dataset.iterdir() if (p / "mission.yaml").is_file())
@@ -53,15 +65,25 @@ def discover(dataset: Path) -> list[Path]:
         raise ValidationError(
             [Problem("", "no mission folders (with mission.yaml) here", str(dataset))]
         )
-    return missions
+    texts = list(dict.fromkeys(t.strip() for t in only if t.strip()))
+    if not texts:
+        return missions
+    unmatched = [t for t in texts if not any(t in m.name for m in missions)]
+    if unmatched:
+        raise ValidationError(
+            [Problem("", f"--only {t!r} matches no mission id", str(dataset)) for t in unmatched]
+        )
+    return [m for m in missions if any(t in m.name for t in texts)]
 
 
 def plan_jobs(missions: list[Path], configs: list[Config], runs: int, out: Path,
-              max_wall: float | None = None) -> list[Job]:  # fmt: skip
+              max_wall: float | None = None,
+              llm_timeout: float | None = None) -> list[Job]:  # fmt: skip
     """Every (mission, configuration, run) with its run folder ``out/<config>/<mission>/run<k>``
-    (``max_wall``: each run's wall-clock limit, seconds)."""
+    (``max_wall``: each run's wall-clock limit, seconds; ``llm_timeout``: the longest time of one
+    LLM call, seconds, None for the provider's default)."""
     return [
-        Job(m, c, k, out / c.name / m.name / f"run{k}", max_wall)
+        Job(m, c, k, out / c.name / m.name / f"run{k}", max_wall, llm_timeout)
         for c in configs
         for m in missions
         for k in range(1, runs + 1)
@@ -69,8 +91,15 @@ def plan_jobs(missions: list[Path], configs: list[Config], runs: int, out: Path,
 
 
 def is_done(job: Job) -> bool:
-    """True if the job's run folder already has its result (a rerun skips it)."""
-    return (job.out / "result.json").is_file()
+    """True if the job's run folder already has its result (a rerun skips it); an interrupted
+    run is not done (a rerun runs it again)."""
+    path = job.out / "result.json"
+    if not path.is_file():
+        return False
+    try:
+        return json.loads(path.read_text(encoding="utf-8")).get("stop_reason") != "interrupted"
+    except (OSError, ValueError, AttributeError):
+        return False
 
 
 def run_job(job: Job) -> dict[str, Any]:
@@ -87,7 +116,8 @@ def run_job(job: Job) -> dict[str, Any]:
             )
         provider: Any = ScriptedProvider(reference)
     else:
-        provider = make_provider(job.config.model, base_url=job.config.base_url)
+        limit = {} if job.llm_timeout is None else {"total_timeout_s": job.llm_timeout}
+        provider = make_provider(job.config.model, base_url=job.config.base_url, **limit)
     oracle = job.mission / "oracle.py"
     run_mission(
         mission,
@@ -97,6 +127,8 @@ def run_job(job: Job) -> dict[str, Any]:
         oracle=oracle if oracle.is_file() else None,
         gif=True,
         max_wall=job.max_wall,
+        force=True,  # the job's own folder: an interrupted or broken earlier attempt is replaced
+        source=job.mission,
     )
     return summary(job)
 
@@ -134,10 +166,16 @@ def execute_jobs(
     workers: int = 1,
     max_cost: float | None = None,
     on_done: Callable[[dict[str, Any]], None] | None = None,
+    stop: StopRequest | None = None,
 ) -> Iterator[dict[str, Any]]:
     """Run the jobs not done yet (``workers`` processes), yielding each summary as it completes;
     finished jobs are yielded first without rerunning. New jobs stop being started once the spent
-    cost reaches ``max_cost``."""
+    cost reaches ``max_cost``, or once ``stop`` is requested (SIGINT/SIGTERM): the signal is then
+    passed on to the running jobs, which end as interrupted runs (their summaries are yielded,
+    ``stop_reason`` "interrupted"; a rerun runs them again).
+
+    The worker processes run in their own process group, so a terminal's Ctrl-C reaches them only
+    through this function, once."""
     spent = 0.0
     todo = []
     for job in jobs:
@@ -149,30 +187,49 @@ def execute_jobs(
             todo.append(job)
     if not todo:
         return
-    with ProcessPoolExecutor(max_workers=max(1, workers)) as pool:
+    n = max(1, workers)
+    with ProcessPoolExecutor(max_workers=n, initializer=os.setpgrp) as pool:
         pending: dict[Future[dict[str, Any]], Job] = {}
         queue = list(todo)
+        stopped_at: float | None = None
         while queue or pending:
-            while (
-                queue and len(pending) < max(1, workers) and (max_cost is None or spent < max_cost)
-            ):
+            stopping = stop is not None and stop.requested
+            while queue and len(pending) < n and not stopping and (max_cost is None or spent < max_cost):  # fmt: skip
                 job = queue.pop(0)
                 pending[pool.submit(run_job, job)] = job
             if not pending:
                 break
-            done, _ = wait(pending, return_when=FIRST_COMPLETED)
+            if stopping and stopped_at is None:
+                stopped_at = time.monotonic()
+                _signal_workers(pool, stop.signum or signal.SIGINT)  # type: ignore[union-attr]
+            elif stopped_at is not None and time.monotonic() - stopped_at > STOP_GRACE_S:
+                _signal_workers(pool, signal.SIGKILL)  # they did not stop: end them
+            done, _ = wait(pending, timeout=0.2, return_when=FIRST_COMPLETED)
             for future in done:
                 job = pending.pop(future)
                 try:
                     rec = future.result()
-                except Lan2cbError as exc:
+                except (Lan2cbError, BrokenProcessPool) as exc:
                     rec = {"mission": job.mission.name, "config": job.config.name, "run": job.run,
-                           "success": False, "verdict": str(exc), "error": True, "cost_usd": 0.0,
-                           "folder": str(job.out)}  # fmt: skip
+                           "success": False, "verdict": str(exc) or type(exc).__name__,
+                           "error": True, "cost_usd": 0.0, "folder": str(job.out),
+                           "stop_reason": "interrupted" if stopped_at is not None else "error"}  # fmt: skip
                 spent += rec.get("cost_usd") or 0.0
                 if on_done is not None:
                     on_done(rec)
                 yield rec
+
+
+STOP_GRACE_S = 10.0
+"""Seconds the running jobs have to end after a stop signal before they are killed."""
+
+
+def _signal_workers(pool: ProcessPoolExecutor, signum: int) -> None:
+    """Send ``signum`` to the pool's worker processes (each in its own process group)."""
+    processes = getattr(pool, "_processes", None) or {}  # the executor keeps no public list
+    for proc in list(processes.values()):
+        with contextlib.suppress(OSError, AttributeError, TypeError):
+            os.kill(proc.pid, signum)
 
 
 def default_workers() -> int:

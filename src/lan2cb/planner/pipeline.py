@@ -1,5 +1,9 @@
 """The LAN2CB pipeline end to end: mission analysis, code generation, execution with replanning,
-into a run folder with every LLM exchange logged, usage and cost counted, and the oracle's verdict."""
+into a run folder with every LLM exchange logged, usage and cost counted, and the oracle's verdict.
+
+SIGINT/SIGTERM stop a run at once wherever it is (:mod:`lan2cb.runtime.stopping`): every LLM call
+is an interruptible section, so a signal while waiting for a model (or for a manual reply) ends
+the planning with the stop reason ``interrupted``; the run folder is written as usual."""
 
 from __future__ import annotations
 
@@ -8,7 +12,6 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
-from ..bench.oracle import judge_run, load_run
 from ..errors import BudgetExceeded, Interrupted, Lan2cbError
 from ..llm import (
     LLM_EVENT,
@@ -16,16 +19,19 @@ from ..llm import (
     MeteredProvider,
     Provider,
     UsageMeter,
-    cost_usd,
     exchange_record,
 )
-from ..llm.base import Usage
+from ..llm.base import Request, Response
+from ..llm.redact import RedactingProvider
+from ..llm.usage import REFERENCE_MODEL, is_reference
 from ..mission import Mission
 from ..prompts import PromptBook
 from ..runtime.executive import RunOutcome
 from ..runtime.plan import Plan
+from ..runtime.record import apply_oracle
 from ..runtime.runfolder import Setup, SetupFailed, execute
 from ..runtime.session import SessionLog
+from ..runtime.stopping import StopRequest, stop_on_signals
 from ..sandbox import Sandbox
 from .analysis import MissionAnalyst
 from .codegen import CodeGenerator
@@ -49,12 +55,41 @@ class PipelineOptions:
     max_cost: float | None = None
 
 
+class InterruptibleProvider:
+    """A provider whose calls a stop signal (SIGINT/SIGTERM) ends at once, with
+    :class:`~lan2cb.errors.Interrupted` (:meth:`~lan2cb.runtime.stopping.StopRequest.interruptible`).
+
+    Example:
+        llm = InterruptibleProvider(provider, stop)
+    """
+
+    def __init__(self, inner: Provider, stop: StopRequest) -> None:
+        self.inner = inner
+        self.model = inner.model
+        self.stop = stop
+
+    def __repr__(self) -> str:
+        return f"InterruptibleProvider({self.inner!r})"
+
+    def complete(self, request: Request) -> Response:
+        """Answer ``request`` with the wrapped provider, unless a stop signal comes first.
+
+        Raises:
+            Interrupted: a stop signal came before or during the call.
+            LLMError: the wrapped provider's error.
+        """
+        where = f"while waiting for the LLM's answer (stage {request.stage})"
+        with self.stop.interruptible(where):
+            return self.inner.complete(request)
+
+
 def _setup(mission: Mission, provider: Provider, options: PipelineOptions, meter: UsageMeter,
-           stats: PlannerStats, seed: int | None,
-           found: list[str]) -> Callable[[SessionLog, Sandbox], Setup]:  # fmt: skip
+           stats: PlannerStats, seed: int | None, found: list[str],
+           stop: StopRequest) -> Callable[[SessionLog, Sandbox], Setup]:  # fmt: skip
     def factory(log: SessionLog, sandbox: Sandbox) -> Setup:
         llm = MeteredProvider(
-            provider,
+            # no stage ever sees a secret a reply echoes; a stop signal ends a call at once
+            InterruptibleProvider(RedactingProvider(provider), stop),
             meter=meter,
             budget=Budget(options.max_calls, options.max_cost),
             on_exchange=lambda q, r: log.write(LLM_EVENT, **exchange_record(q, r)),
@@ -89,7 +124,12 @@ def _setup(mission: Mission, provider: Provider, options: PipelineOptions, meter
 
 
 def llm_summary(provider: Provider, meter: UsageMeter, stats: PlannerStats) -> dict[str, Any]:
-    """The ``llm`` part of result.json."""
+    """The ``llm`` part of result.json.
+
+    ``cost_usd`` is the meter's total, the sum of ``by_stage``'s costs, at the prices the budget
+    used; reference responses are priced as :data:`~lan2cb.llm.usage.REFERENCE_MODEL` (by
+    :class:`~lan2cb.llm.MeteredProvider`), which ``cost_basis`` says.
+    """
     s = meter.summary()
     summary: dict[str, Any] = {
         "calls": s["calls"],
@@ -102,10 +142,11 @@ def llm_summary(provider: Provider, meter: UsageMeter, stats: PlannerStats) -> d
         "tokens_estimated": s["estimated"],
         "by_stage": s["by_stage"],
     }
-    if provider.model.startswith(("scripted/", "replay/scripted/")):
-        usage = Usage(s["input_tokens"], s["output_tokens"], True)
-        summary["cost_usd"] = cost_usd(REFERENCE_PRICES, usage)
-        summary["cost_basis"] = f"{REFERENCE_PRICES} prices for the reference responses"
+    priced_as = sorted(set(s.get("priced_as", {}).values()))
+    if not priced_as and is_reference(provider.model):  # no call made: the basis it would have
+        priced_as = [REFERENCE_MODEL]
+    if priced_as:
+        summary["cost_basis"] = f"{', '.join(priced_as)} prices for the reference responses"
     return summary
 
 
@@ -121,9 +162,14 @@ def run_mission(
     max_time: float | None = None,
     max_wall: float | None = None,
     on_tick: Callable[[float], None] | None = None,
+    force: bool = False,
+    stop: StopRequest | None = None,
+    source: Path | None = None,
 ) -> tuple[RunOutcome | None, dict[str, Any]]:
     """Run ``mission`` with the LLM pipeline into the run folder ``out`` (``max_wall``: the
-    executive's wall-clock limit, seconds; see :func:`..runtime.runfolder.execute`)."""
+    executive's wall-clock limit, seconds; ``force``: replace an earlier run in ``out``;
+    ``stop``: the stop request SIGINT/SIGTERM go to, default one of its own; ``source``: the
+    mission's folder, recorded for running it again; see :func:`..runtime.runfolder.execute`)."""
     opts = options or PipelineOptions()
     meter = UsageMeter()
     stats = PlannerStats()
@@ -135,23 +181,16 @@ def run_mission(
         record["faithful"] = opts.faithful
         record["llm"] = llm_summary(provider, meter, stats)
         record["assumptions"] = list(assumptions)
-        if oracle is not None:
-            record["oracle"] = str(oracle)
-        if oracle is not None and outcome is not None:
-            verdict = judge_run(oracle, load_run(out))
-            record["success"] = verdict.success
-            record["verdict"] = verdict.reason
-        elif oracle is not None:
-            record["success"] = False
-            record["verdict"] = "the run never started"
+        apply_oracle(oracle, outcome, record, out)
 
     config = {"mode": "llm", "model": provider.model, "template": opts.template,
               "faithful": opts.faithful, "max_repairs": opts.max_repairs}  # fmt: skip
-    return execute(
-        mission, _setup(mission, provider, opts, meter, stats, seed, assumptions), out, seed=seed,
-        gif=gif, max_time=max_time, max_wall=max_wall, on_tick=on_tick, config=config,
-        finalize=finalize,
-    )  # fmt: skip
+    with stop_on_signals(stop) as active:
+        return execute(
+            mission, _setup(mission, provider, opts, meter, stats, seed, assumptions, active),
+            out, seed=seed, gif=gif, max_time=max_time, max_wall=max_wall, on_tick=on_tick,
+            config=config, finalize=finalize, force=force, stop=active, source=source,
+        )  # fmt: skip
 
 
 def replay_llm_run(
@@ -160,7 +199,7 @@ def replay_llm_run(
     """Re-run a recorded LLM run with the same options, its LLM answers served from its own
     session log (no LLM is called), into ``out``."""
     from ..llm import ReplayProvider
-    from ..runtime.runfolder import replay_max_time
+    from ..runtime.replay import replay_max_time
     from ..runtime.session import read_session
 
     events = list(read_session(run_dir / "session.jsonl"))
@@ -182,7 +221,9 @@ def replay_llm_run(
         recorded = json.loads(result_path.read_text(encoding="utf-8"))
         oracle_path = recorded.get("oracle")
         oracle = Path(oracle_path) if oracle_path and Path(oracle_path).is_file() else None
+    source = config.get("source")
     return run_mission(
         mission, ReplayProvider(run_dir / "session.jsonl"), out, options=options, oracle=oracle,
         seed=start.get("seed", config.get("seed")), gif=gif, max_time=replay_max_time(events),
+        source=Path(source) if source else None,
     )  # fmt: skip

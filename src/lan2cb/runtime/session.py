@@ -1,6 +1,8 @@
 """The session log: ``session.jsonl``, append-only, one JSON object per event, flushed per event.
 
-A run killed mid-way leaves every event written so far readable.
+A run killed mid-way leaves every event written so far readable. No event holds a secret: every
+string of every event (the LLM exchanges, the analysis, the trees, the deployed code, the errors)
+goes through :func:`lan2cb.llm.redact.redact` with the secrets known when the log was opened.
 """
 
 from __future__ import annotations
@@ -8,9 +10,11 @@ from __future__ import annotations
 import json
 import math
 import time
-from collections.abc import Iterator
+from collections.abc import Iterable, Iterator
 from pathlib import Path
 from typing import Any, TextIO
+
+from ..llm.redact import known_secrets, may_hold_secret, redact_data, secret_values
 
 
 def _jsonable(value: Any) -> Any:
@@ -31,26 +35,60 @@ class SessionLog:
     """Append-only JSONL event log.
 
     Every event has ``event`` (its kind), ``seq`` (its number), ``wall`` (Unix time) and, when given,
-    ``tick`` and ``t`` (simulated seconds), plus its own fields.
+    ``tick`` and ``t`` (simulated seconds), plus its own fields. Secrets are redacted from every
+    string (and key) of every event.
+
+    Example:
+        with SessionLog(run / "session.jsonl") as log:
+            log.write("finish", tick=40, t=2.0, node=3)
     """
 
-    def __init__(self, path: str | Path) -> None:
+    def __init__(self, path: str | Path, *, secrets: Iterable[str] | None = None) -> None:
+        """Open (append to) the log at ``path``.
+
+        Args:
+            path: the ``session.jsonl`` file (its folder is created).
+            secrets: the secret values to redact; the environment's
+                (:func:`~lan2cb.llm.redact.known_secrets`, read once, now) when None.
+
+        Example:
+            log = SessionLog(tmp / "session.jsonl", secrets=["my-s3cret-value"])
+        """
         self.path = Path(path)
         self.path.parent.mkdir(parents=True, exist_ok=True)
+        self._secrets = secret_values(known_secrets() if secrets is None else secrets)
+        # each secret as it appears inside a JSON line (escaping is per character), to test a
+        # whole line at once: most events hold no secret and are written after one scan
+        self._needles = tuple(json.dumps(s)[1:-1] for s in self._secrets)
         self._file: TextIO | None = self.path.open("a", encoding="utf-8")
         self._seq = 0
 
     def write(self, event: str, **fields: Any) -> None:
-        """Append one event and flush it to the OS."""
+        """Append one event, its secrets redacted, and flush it to the OS.
+
+        Args:
+            event: the event kind.
+            fields: its fields (JSON-able; non-finite floats are written as strings).
+
+        Raises:
+            ValueError: the log is closed.
+
+        Example:
+            log.write("error", message="the sandbox worker died")
+        """
         if self._file is None:
             raise ValueError("the session log is closed")
         record = {"event": event, "seq": self._seq, "wall": round(time.time(), 3)}
         record.update(_jsonable(fields))
-        self._file.write(json.dumps(record, separators=(",", ":")) + "\n")
+        line = json.dumps(record, separators=(",", ":"))
+        if may_hold_secret(line, self._needles, json_text=True):
+            line = json.dumps(redact_data(record, self._secrets), separators=(",", ":"))
+        self._file.write(line + "\n")
         self._file.flush()
         self._seq += 1
 
     def close(self) -> None:
+        """Close the file (writing afterwards raises ValueError); closing twice is fine."""
         if self._file is not None:
             self._file.close()
             self._file = None

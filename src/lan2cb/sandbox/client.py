@@ -360,10 +360,15 @@ class Sandbox:
                         other.memory = memory
         return json.loads(json.dumps(record.memory))
 
-    def close(self) -> None:
-        """Stop the worker and remove its files (idempotent; leaves no child process)."""
+    def close(self, *, wait: bool = True) -> None:
+        """Stop the worker and remove its files (idempotent; leaves no child process).
+
+        Args:
+            wait: let the worker exit by itself first (up to 2 s); False kills it at once (a run
+                that was interrupted: nothing in the worker is needed any more).
+        """
         if self._proc is not None:
-            self._proc.close()
+            self._proc.close(timeout_s=2.0 if wait else 0.0)
             self._proc = None
         self._finalizer.detach()
 

@@ -265,8 +265,9 @@ class WorkerProcess:
         self.close_files()
 
     def close(self, timeout_s: float = 2.0) -> None:
-        """End the worker cleanly (close its input), killing it if it does not exit in time."""
-        if self.proc.poll() is None:
+        """End the worker cleanly (close its input), killing it if it does not exit within
+        ``timeout_s`` seconds (0: kill it at once)."""
+        if self.proc.poll() is None and timeout_s > 0:
             with contextlib.suppress(OSError):
                 self.proc.stdin.close()  # type: ignore[union-attr]
             with contextlib.suppress(subprocess.TimeoutExpired):

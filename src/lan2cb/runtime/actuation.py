@@ -1,0 +1,62 @@
+"""Actuation: the controller's velocities through the safety shield into the simulator, with the
+shield's interventions counted (all of them) and logged (the safety ones, once per simulated
+second, grouped by robot and reason)."""
+
+from __future__ import annotations
+
+from collections import Counter
+from collections.abc import Callable
+from typing import Any
+
+import numpy as np
+
+from ..behaviors.controller import Controller
+from ..behaviors.shield import Shield
+from ..sim import Simulator
+
+SAFETY_REASONS = ("arena", "obstacle", "forbidden", "separation")
+"""Shield interventions that are logged (speed and acceleration clamps are routine)."""
+
+
+class Actuator:
+    """Steps the simulator with the shielded velocities of the controller's commands.
+
+    Args:
+        sim: the simulator.
+        controller: turns the robots' commands into desired velocities.
+        log: called as ``log("shield", interventions={...})`` with the safety interventions of the
+            last simulated second.
+
+    Attributes:
+        counts: every intervention so far, by reason.
+    """
+
+    def __init__(self, sim: Simulator, controller: Controller, log: Callable[..., Any]) -> None:
+        self.sim = sim
+        self.controller = controller
+        self.shield = Shield(sim.world)
+        self.counts: Counter[str] = Counter()
+        self._log = log
+        self._window: Counter[str] = Counter()
+        self._previous = np.zeros((len(sim.world.robots), 2))
+        self._flush_every = max(1, round(1.0 / sim.world.dt))
+
+    def step(self) -> None:
+        """One simulator step with the shielded velocities."""
+        positions = self.sim.robot_positions
+        desired = self.controller.velocities(positions)
+        result = self.shield.filter(positions, desired, self._previous)
+        for item in result.interventions:
+            self.counts[item.reason] += 1
+            if item.reason in SAFETY_REASONS:
+                self._window[f"{item.robot_id}:{item.reason}"] += 1
+        self.sim.step(result.velocities)
+        self._previous = result.velocities
+        if self.sim.tick % self._flush_every == 0:
+            self.flush()
+
+    def flush(self) -> None:
+        """Log the safety interventions not logged yet."""
+        if self._window:
+            self._log("shield", interventions=dict(self._window))
+            self._window.clear()
