@@ -18,9 +18,10 @@ from pathlib import Path
 
 import pytest
 
+import mutation_catalog as catalog
 import mutations as mut
 
-MUTATIONS = mut.generate()
+MUTATIONS = catalog.generate()
 CASES = mut.plan_cases(MUTATIONS)
 
 
@@ -125,8 +126,8 @@ def test_the_mutations_are_deterministic() -> None:
             for m in ms
         ]
 
-    assert fingerprint(mut.generate()) == fingerprint(MUTATIONS)
-    assert fingerprint(mut.generate(seed=1)) != fingerprint(MUTATIONS)
+    assert fingerprint(catalog.generate()) == fingerprint(MUTATIONS)
+    assert fingerprint(catalog.generate(seed=1)) != fingerprint(MUTATIONS)
 
 
 def test_the_script_tells_stages_attempts_and_retries_apart() -> None:

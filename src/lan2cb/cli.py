@@ -289,6 +289,7 @@ def run(
     hand-written plan; writes a run folder."""
     from .llm import ScriptedProvider, configured_model, make_provider
     from .planner.pipeline import PipelineOptions, run_mission
+    from .runtime.folder import check_run_folder
     from .runtime.runfolder import run_plan_folder
 
     console = _out()
@@ -310,6 +311,7 @@ def run(
         else:
             meta, root = _load_mission_arg(mission, world)
         target = out or _default_out(meta.id)
+        check_run_folder(target, force=force)
         limit = max_time or meta.limits.max_time
         chosen = (
             rerun.pick_model(model, configured_model()) if rerun else model or configured_model()

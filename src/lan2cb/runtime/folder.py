@@ -185,6 +185,31 @@ def _holder(fd: int) -> str:
     return f"{info.get('purpose', 'run')} (process {pid}{command}{since})"
 
 
+def check_run_folder(out: str | Path, *, force: bool = False) -> None:
+    """Refuse early (before any planning) a run folder that :func:`claim_run_folder` would refuse
+    for its contents; the lock itself is taken by the run.
+
+    Args:
+        out: the run folder (may not exist yet).
+        force: an earlier run's files may be replaced.
+
+    Raises:
+        RunFolderError: the folder is not empty and ``force`` is off, or it is not safe to
+            replace.
+    """
+    folder = Path(out)
+    if not folder.is_dir():
+        return
+    entries = sorted(p for p in folder.iterdir() if p.name != LOCK_NAME)
+    if entries and not force:
+        raise RunFolderError(_NOT_EMPTY.format(folder=folder))
+    if entries:
+        refuse_unsafe(folder, entries)
+
+
+_NOT_EMPTY = "{folder}: the run folder is not empty (use --force to replace it)"
+
+
 def claim_run_folder(out: str | Path, *, force: bool = False, purpose: str = "run") -> RunLock:
     """Lock ``out`` for a run and make sure it is empty; returns the held lock.
 
@@ -207,9 +232,7 @@ def claim_run_folder(out: str | Path, *, force: bool = False, purpose: str = "ru
     try:
         entries = sorted(p for p in folder.iterdir() if p.name != LOCK_NAME)
         if entries and not force:
-            raise RunFolderError(
-                f"{folder}: the run folder is not empty (use --force to replace it)"
-            )
+            raise RunFolderError(_NOT_EMPTY.format(folder=folder))
         if entries:
             refuse_unsafe(folder, entries)
             for entry in entries:
