@@ -102,7 +102,8 @@ def timeline_frame(tree: Node, t: float) -> StatusFrame:
     nodes: list[tuple[str, str]] = []
 
     def walk(node: Node, depth: int) -> None:
-        name = node.task_name if len(node.task_name) <= 28 else node.task_name[:27] + "…"
+        # the GIF panel wraps and shortens labels to its room; this only bounds absurd names
+        name = node.task_name if len(node.task_name) <= 120 else node.task_name[:119] + "…"
         nodes.append((f"{'  ' * depth}[{node.idx}] {name}", node.status))
         for child in node.children:
             walk(child, depth + 1)
