@@ -169,3 +169,19 @@ def test_an_interrupted_bench_run_is_not_done(tmp_path: Path) -> None:
     assert not is_done(job)  # a rerun runs it again
     (job.out / "result.json").write_text(json.dumps({"stop_reason": "max_time"}))
     assert is_done(job)
+
+
+def test_run_refuses_a_bad_time_limit_or_condition_period(tmp_path: Path) -> None:
+    mission = str(MISSIONS / "A02_charging_pads_return")
+    cases = (
+        (["--max-time", "-5"], "--max-time must be more than 0 seconds, got -5"),
+        (["--max-time", "0"], "--max-time must be more than 0 seconds, got 0"),
+        (["--condition-every", "0"], "--condition-every"),
+    )
+    for i, (flags, reason) in enumerate(cases):
+        out = tmp_path / f"run{i}"
+        result = runner.invoke(app, ["run", mission, "--out", str(out), *flags])
+        assert result.exit_code == 2, (flags, result.output)
+        assert reason in result.output
+        assert "Traceback" not in result.output
+        assert not (out / "result.json").exists()

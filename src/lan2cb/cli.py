@@ -273,7 +273,7 @@ def run(
         float | None, typer.Option(help="Simulated seconds (default: the mission's limit).")
     ] = None,
     condition_every: Annotated[
-        int, typer.Option(help="Evaluate trigger and finish units every N ticks.")
+        int, typer.Option(min=1, help="Evaluate trigger and finish units every N ticks.")
     ] = 1,
     max_wall: Annotated[
         float | None,
@@ -299,6 +299,8 @@ def run(
             raise Lan2cbError(_BASE_URL_NEEDS_MODEL)
         if not llm_timeout > 0:
             raise Lan2cbError(f"--llm-timeout must be more than 0 seconds, got {llm_timeout:g}")
+        if max_time is not None and not max_time > 0:
+            raise Lan2cbError(f"--max-time must be more than 0 seconds, got {max_time:g}")
         rerun = _rerun(mission, world, console)
         if rerun is not None:  # a run folder: its mission again, with its recorded options
             from .mission import load_mission
