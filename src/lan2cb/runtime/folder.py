@@ -159,7 +159,7 @@ class RunLock:
 def _command() -> str:
     """This process's command line, short (``lan2cb run data/missions/A01 ...``)."""
     program = Path(sys.argv[0]).name if sys.argv and sys.argv[0] else "python"
-    if program in ("cli.py", "__main__.py"):  # python -m lan2cb.cli
+    if program == "__main__.py":  # python -m lan2cb.cli
         program = "lan2cb"
     text = " ".join([program, *sys.argv[1:]])
     return text if len(text) <= 160 else text[:159] + "…"

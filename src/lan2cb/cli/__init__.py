@@ -1,0 +1,21 @@
+"""The ``lan2cb`` command line (Typer): one module per group of commands, all registered on
+:data:`~lan2cb.cli.common.app`.
+
+Exit status: 0 success, 1 ran but failed, 2 bad input (one clear line per problem, no traceback),
+130 interrupted (SIGINT or SIGTERM: the run stops within a second or two and its folder is still
+written, result.json and report.html included).
+"""
+
+from __future__ import annotations
+
+# the help lists the commands in the order they are registered: run, bench, then the tools
+from . import run  # noqa: F401
+
+# isort: split
+from . import bench  # noqa: F401
+
+# isort: split
+from . import tools  # noqa: F401
+from .common import EXIT_BAD_INPUT, EXIT_FAILED, EXIT_INTERRUPTED, EXIT_OK, app, fail_bad_input
+
+__all__ = ["EXIT_BAD_INPUT", "EXIT_FAILED", "EXIT_INTERRUPTED", "EXIT_OK", "app", "fail_bad_input"]

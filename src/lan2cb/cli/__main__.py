@@ -1,0 +1,5 @@
+"""``python -m lan2cb.cli``."""
+
+from . import app
+
+app()

@@ -1,0 +1,168 @@
+"""The ``lan2cb`` command line: the Typer app, exit statuses, consoles and what the commands share.
+
+Exit status: 0 success, 1 ran but failed, 2 bad input (one clear line per problem, no traceback),
+130 interrupted (SIGINT or SIGTERM: the run stops within a second or two and its folder is still
+written, result.json and report.html included).
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+from typing import TYPE_CHECKING, Annotated
+
+import typer
+from rich.console import Console
+from rich.progress import BarColumn, Progress, TextColumn, TimeElapsedColumn
+
+from .. import __version__
+from ..errors import Lan2cbError, ValidationError
+
+if TYPE_CHECKING:
+    from ..runtime.stopping import StopRequest
+
+app = typer.Typer(
+    name="lan2cb",
+    help="Language to Collective Behavior: natural-language missions for robot teams.",
+    no_args_is_help=True,
+    add_completion=False,
+    pretty_exceptions_enable=False,
+)
+
+EXIT_OK, EXIT_FAILED, EXIT_BAD_INPUT, EXIT_INTERRUPTED = 0, 1, 2, 130
+
+MAX_WALL_HELP = (
+    "Stop a run after this many wall-clock seconds (stop reason max_wall; result.json and the "
+    "report are still written; default 600, 0 for no limit)."
+)
+
+
+def _err() -> Console:
+    return Console(stderr=True, highlight=False, soft_wrap=True)
+
+
+def _out() -> Console:
+    return Console(highlight=False, soft_wrap=True)
+
+
+def fail_bad_input(error: Lan2cbError) -> typer.Exit:
+    """Print a user error, one line per problem, and return the exit for status 2."""
+    console = _err()
+    if isinstance(error, ValidationError):
+        for problem in error.problems:
+            console.print(f"error: {problem}", markup=False)
+    else:
+        console.print(f"error: {error}", markup=False)
+    return typer.Exit(EXIT_BAD_INPUT)
+
+
+def _version(value: bool) -> None:
+    if value:
+        _out().print(f"lan2cb {__version__}")
+        raise typer.Exit()
+
+
+@app.callback()
+def main(
+    version: Annotated[
+        bool, typer.Option("--version", callback=_version, is_eager=True, help="Print the version.")
+    ] = False,
+) -> None:
+    """Language to Collective Behavior."""
+
+
+def _progress(console: Console) -> Progress:
+    return Progress(
+        TextColumn("{task.description}"),
+        BarColumn(),
+        TextColumn("{task.completed:.1f}/{task.total:.0f} s simulated"),
+        TimeElapsedColumn(),
+        console=console,
+        transient=True,
+    )
+
+
+def _default_out(name: str) -> Path:
+    from datetime import datetime
+
+    base = Path("runs") / f"{name}-{datetime.now().strftime('%Y%m%d-%H%M%S')}"
+    path, n = base, 1
+    while path.exists():  # two runs of one mission in the same second
+        n += 1
+        path = base.with_name(f"{base.name}-{n}")
+    return path
+
+
+def _stop_signals(ctx: typer.Context) -> StopRequest:
+    """Route SIGINT/SIGTERM to a stop request until the command ends (see
+    :mod:`lan2cb.runtime.stopping`; once a signal came they stay routed, so a second Ctrl-C
+    cannot raise while the interpreter exits)."""
+    from ..runtime.stopping import stop_on_signals
+
+    return ctx.with_resource(stop_on_signals(linger=True))
+
+
+def _given(ctx: typer.Context, name: str) -> bool:
+    """True if the option ``name`` was given on the command line (not its default)."""
+    source = ctx.get_parameter_source(name)
+    return source is not None and source.name not in ("DEFAULT", "DEFAULT_MAP")
+
+
+def _wall_limit(value: float | None, *, manual: bool) -> float | None:
+    """The executive's wall-clock limit from ``--max-wall`` (None: no limit)."""
+    from ..runtime.executive import DEFAULT_MAX_WALL_S
+
+    if value is None:
+        return None if manual else DEFAULT_MAX_WALL_S
+    return None if value == 0 else float(value)
+
+
+def _report(console: Console, record: dict, target: Path) -> None:
+    """The end of a run on the console: how it ended and why (every failure names its reason),
+    the LLM usage, the oracle's verdict and the run folder."""
+    if record.get("assumptions"):
+        console.print("assumptions (values the mission text left open):", markup=False)
+        for item in record["assumptions"]:
+            console.print(f"  - {item}", markup=False)
+    reason = record.get("stop_message") or record.get("message")
+    why = f" ({reason})" if reason else ""
+    started = record.get("started", True)
+    if record["mission_finished"]:
+        verdict = "mission finished"
+    elif record.get("stop_reason") == "interrupted":  # "stopped: interrupted by SIGINT ..."
+        verdict = (
+            f"stopped: {reason}"
+            if (reason or "").startswith("interrupted")
+            else f"stopped: interrupted{why}"
+        )
+    elif not started:
+        verdict = f"the run never started: {record['stop_reason']}{why}"
+    else:
+        verdict = f"stopped: {record['stop_reason']}{why}"
+    if started:
+        console.print(
+            f"{verdict} after {record['sim_time_s']:.1f} s simulated ({record['ticks']} ticks, "
+            f"{record['wall_s']:.1f} s wall); faults {record['faults']}, replans "
+            f"{record['replans']}",
+            markup=False,
+        )
+    else:
+        console.print(verdict, markup=False)
+    llm = record.get("llm") or {}
+    if llm.get("calls"):
+        cost = llm.get("cost_usd")
+        cost_text = "unknown cost" if cost is None else f"${cost:.4f}"
+        basis = f" ({llm['cost_basis']})" if llm.get("cost_basis") else ""
+        console.print(
+            f"LLM: {llm['calls']} calls, {llm['input_tokens']} input + {llm['output_tokens']} output "
+            f"tokens{' (estimated)' if llm.get('tokens_estimated') else ''}, {cost_text}{basis}; "
+            f"errors {llm['errors']}, repairs {llm['repairs']}",
+            markup=False,
+        )
+    if record.get("success") is not None:
+        console.print(
+            f"oracle: {'success' if record['success'] else 'failure'}: {record.get('verdict', '')}",
+            markup=False,
+        )
+    if record.get("gif_skipped"):
+        console.print(f"replay.gif {record['gif_skipped']}", markup=False)
+    console.print(f"run folder: {target}", markup=False)

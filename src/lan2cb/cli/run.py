@@ -1,0 +1,247 @@
+"""``lan2cb run``: a mission with an LLM, its reference responses or its hand-written plan."""
+
+from __future__ import annotations
+
+from pathlib import Path
+from typing import TYPE_CHECKING, Annotated
+
+import typer
+from rich.console import Console
+
+from ..errors import Lan2cbError
+from ..mission import Mission
+from ..world import load_world
+
+if TYPE_CHECKING:
+    from ..runtime.rerun import Rerun
+
+from .common import (
+    EXIT_FAILED,
+    EXIT_INTERRUPTED,
+    EXIT_OK,
+    MAX_WALL_HELP,
+    _default_out,
+    _given,
+    _out,
+    _progress,
+    _report,
+    _stop_signals,
+    _wall_limit,
+    app,
+    fail_bad_input,
+)
+
+
+@app.command()
+def run(
+    ctx: typer.Context,
+    mission: Annotated[
+        Path,
+        typer.Argument(
+            help="A mission folder, a mission.yaml, a text file with --world, or a run folder "
+            "(runs its mission again, with its recorded options unless given here)."
+        ),
+    ],
+    model: Annotated[
+        str | None,
+        typer.Option(
+            help="LLM, e.g. openai/gpt-4.1, ollama/llama3.1, or manual to answer by hand "
+            "(default: LAN2CB_MODEL)."
+        ),
+    ] = None,
+    base_url: Annotated[
+        str | None, typer.Option(help="OpenAI-compatible server URL (default: the preset's).")
+    ] = None,
+    llm_timeout: Annotated[
+        float,
+        typer.Option(
+            "--llm-timeout",
+            metavar="SECONDS",
+            help="Longest time of one LLM call, retries and waits included; a server that "
+            "stalls or trickles bytes then fails the call with a one-line reason (not used by "
+            "--model manual).",
+        ),
+    ] = 300.0,
+    world: Annotated[
+        Path | None, typer.Option(help="World file, for a plain-text mission.")
+    ] = None,
+    template: Annotated[
+        bool, typer.Option("--template/--no-template", help="Standardise with the expert template.")
+    ] = True,
+    faithful: Annotated[
+        bool, typer.Option(help="Let the LLM select ready nodes and update statuses (the paper).")
+    ] = False,
+    plan_only: Annotated[
+        bool,
+        typer.Option("--plan", help="Run the folder's hand-written plan/ even if an LLM is set."),
+    ] = False,
+    max_calls: Annotated[int | None, typer.Option(help="Stop after this many LLM calls.")] = None,
+    max_cost: Annotated[
+        float | None, typer.Option(help="Stop once this many USD are spent.")
+    ] = None,
+    max_repairs: Annotated[int, typer.Option(help="Repair rounds per LLM answer.")] = 2,
+    out: Annotated[
+        Path | None, typer.Option(help="Run folder (default: runs/<id>-<time>).")
+    ] = None,
+    force: Annotated[
+        bool,
+        typer.Option(
+            "--force",
+            help="Replace the earlier run in a non-empty --out (only a run folder: nothing "
+            "else is deleted).",
+        ),
+    ] = False,
+    seed: Annotated[int | None, typer.Option(help="Simulator seed (default: the world's).")] = None,
+    gif: Annotated[bool, typer.Option("--gif/--no-gif", help="Draw replay.gif.")] = True,
+    max_time: Annotated[
+        float | None, typer.Option(help="Simulated seconds (default: the mission's limit).")
+    ] = None,
+    condition_every: Annotated[
+        int, typer.Option(min=1, help="Evaluate trigger and finish units every N ticks.")
+    ] = 1,
+    max_wall: Annotated[
+        float | None,
+        typer.Option(
+            "--max-wall",
+            min=0,
+            metavar="SECONDS",
+            help=MAX_WALL_HELP + " With --model manual there is no limit unless this is given.",
+        ),
+    ] = None,
+) -> None:
+    """Run a mission: with an LLM, with its reference responses when no LLM is configured, or its
+    hand-written plan; writes a run folder."""
+    from ..llm import ScriptedProvider, configured_model, make_provider
+    from ..planner.pipeline import PipelineOptions, run_mission
+    from ..runtime.folder import check_run_folder
+    from ..runtime.runfolder import run_plan_folder
+
+    console = _out()
+    stop = _stop_signals(ctx)
+    try:
+        if base_url is not None and (model or configured_model()) is None:
+            raise Lan2cbError(_BASE_URL_NEEDS_MODEL)
+        if not llm_timeout > 0:
+            raise Lan2cbError(f"--llm-timeout must be more than 0 seconds, got {llm_timeout:g}")
+        if max_time is not None and not max_time > 0:
+            raise Lan2cbError(f"--max-time must be more than 0 seconds, got {max_time:g}")
+        rerun = _rerun(mission, world, console)
+        if rerun is not None:  # a run folder: its mission again, with its recorded options
+            from ..mission import load_mission
+
+            meta, root = load_mission(rerun.mission_file), rerun.source
+            template = template if _given(ctx, "template") else rerun.template
+            faithful = faithful if _given(ctx, "faithful") else rerun.faithful
+            max_repairs = max_repairs if _given(ctx, "max_repairs") else rerun.max_repairs
+            plan_only = plan_only or (rerun.plan and not model and root is not None)
+        else:
+            meta, root = _load_mission_arg(mission, world)
+        target = out or _default_out(meta.id)
+        check_run_folder(target, force=force)
+        limit = max_time or meta.limits.max_time
+        chosen = (
+            rerun.pick_model(model, configured_model()) if rerun else model or configured_model()
+        )
+        has_plan = root is not None and (root / "plan").is_dir()
+        reference = root / "reference.yaml" if root is not None else None
+        oracle = root / "oracle.py" if root is not None and (root / "oracle.py").is_file() else None
+        if plan_only or (chosen is None and has_plan):
+            if not has_plan:
+                raise Lan2cbError(f"{mission}: --plan needs a plan/ folder next to mission.yaml")
+            console.print(f"running the hand-written plan of {meta.id!r} (no LLM)", markup=False)
+            wall = _wall_limit(max_wall, manual=False)
+            runner = lambda tick: run_plan_folder(  # noqa: E731
+                root, target, seed=seed, gif=gif, max_time=max_time,
+                condition_every=condition_every, on_tick=tick, max_wall=wall, force=force,
+                stop=stop,
+            )  # fmt: skip
+        else:
+            if chosen is None:
+                if reference is None or not reference.is_file():
+                    raise Lan2cbError(
+                        f"{mission}: no LLM configured (--model, LAN2CB_MODEL or OPENAI_API_KEY) "
+                        "and the mission has no reference.yaml to replay"
+                    )
+                provider = ScriptedProvider(reference)
+                console.print(
+                    "No LLM configured: replaying the mission's reference responses "
+                    f"({reference}); these are fixtures, not a model's output.",
+                    markup=False,
+                )
+            else:
+                provider = make_provider(
+                    chosen, base_url=base_url, manual_dir=target / "manual",
+                    notify=lambda line: console.print(line, markup=False),
+                    total_timeout_s=llm_timeout,
+                )  # fmt: skip
+                console.print(f"planning {meta.id!r} with {provider.model}", markup=False)
+                if provider.model == "manual":
+                    console.print(
+                        f"answer each request in {target / 'manual'}: read NNN.request.md, "
+                        "write the reply to NNN.reply.txt (Ctrl-C ends the run)",
+                        markup=False,
+                    )
+            options = PipelineOptions(template=template, faithful=faithful, max_repairs=max_repairs,
+                                      max_calls=max_calls, max_cost=max_cost)  # fmt: skip
+            wall = _wall_limit(max_wall, manual=provider.model == "manual")
+            runner = lambda tick: run_mission(  # noqa: E731
+                meta, provider, target, options=options, oracle=oracle, seed=seed, gif=gif,
+                max_time=max_time, max_wall=wall, on_tick=tick, force=force, stop=stop,
+                source=root,
+            )  # fmt: skip
+        with _progress(console) as progress:
+            task = progress.add_task("running", total=limit)
+            _, record = runner(lambda t: progress.update(task, completed=t))
+    except Lan2cbError as exc:
+        raise fail_bad_input(exc) from None
+    _report(console, record, target)
+    if record.get("stop_reason") == "interrupted" or stop.requested:
+        raise typer.Exit(EXIT_INTERRUPTED)
+    ok = record["success"] if record.get("success") is not None else record["mission_finished"]
+    raise typer.Exit(EXIT_OK if ok else EXIT_FAILED)
+
+
+_BASE_URL_NEEDS_MODEL = (
+    "--base-url needs a model: give --model NAME (or set LAN2CB_MODEL); without one no server is "
+    "called (the reference responses or the hand-written plan are used)"
+)
+
+
+def _rerun(path: Path, world: Path | None, console: Console) -> Rerun | None:
+    """How to run a run folder's mission again (None: ``path`` is not a run folder)."""
+    from ..runtime.folder import is_run_folder
+    from ..runtime.rerun import load_rerun
+
+    if path.name == "mission.yaml" and is_run_folder(path.parent):
+        path = path.parent  # a run folder's mission.yaml: the run folder
+    if not is_run_folder(path):
+        return None
+    if world is not None:
+        raise Lan2cbError(
+            f"{path}: --world is only for a plain-text mission; a run folder has its own"
+        )
+    rerun = load_rerun(path)
+    for note in rerun.notes:
+        console.print(note, markup=False)
+    return rerun
+
+
+def _load_mission_arg(path: Path, world: Path | None) -> tuple[Mission, Path | None]:
+    """The mission a ``run`` argument names, and its folder (None for a plain-text mission)."""
+    from ..mission import Mission, load_mission, mission_path
+
+    if world is not None and (path.is_dir() or path.suffix in (".yaml", ".yml")):
+        raise Lan2cbError(
+            f"{path}: --world is only for a plain-text mission (.txt, .md); a mission folder or "
+            "mission.yaml has its own world"
+        )
+    if path.suffix in (".txt", ".md") or (world is not None and path.is_file()):
+        if world is None:
+            raise Lan2cbError(f"{path}: a plain-text mission needs --world WORLD.yaml")
+        try:
+            text = path.read_text(encoding="utf-8")
+        except OSError as exc:
+            raise Lan2cbError(f"{path}: cannot read: {exc.strerror or exc}") from None
+        return Mission(id=path.stem, description=text.strip(), world=load_world(world)), None
+    mission = load_mission(mission_path(path))
+    return mission, mission_path(path).parent
