@@ -259,7 +259,8 @@ def _walk(node: dict[str, Any]) -> Iterator[dict[str, Any]]:
         yield from _walk(child)
 
 
-def _actions(tree: dict[str, Any]) -> list[dict[str, Any]]:
+def tree_actions(tree: dict[str, Any]) -> list[dict[str, Any]]:
+    """The action nodes of a tree given as plain data, in pre-order."""
     return [n for n in _walk(tree) if n.get("node_type") == "Action"]
 
 
@@ -272,7 +273,7 @@ def _tree(ref: str, rng: random.Random) -> list[Mutation]:
 
     def each_action(**fields: Any) -> Edit:
         def change(d: dict[str, Any]) -> None:
-            for a in _actions(d):
+            for a in tree_actions(d):
                 a.update(copy.deepcopy(fields))
 
         return change
@@ -281,23 +282,23 @@ def _tree(ref: str, rng: random.Random) -> list[Mutation]:
         return lambda d: [change(n) for n in _walk(d)] and None
 
     def huge(d: dict[str, Any]) -> dict[str, Any]:
-        template = _actions(d)[0]
+        template = tree_actions(d)[0]
         children = [dict(copy.deepcopy(template), idx=i, task_name=f"action {i}")
                     for i in range(1, 1001)]  # fmt: skip
         return dict(d, node_type="Parallel", children=children)
 
     def deep(d: dict[str, Any]) -> dict[str, Any]:
-        node = _actions(d)[0]
+        node = tree_actions(d)[0]
         for i in range(300):
             node = {"idx": 1000 + i, "node_type": "Sequence", "task_name": f"level {i}",
                     "children": [node]}  # fmt: skip
         return dict(node, idx=0)
 
     def key_echoed(d: dict[str, Any]) -> None:
-        a = _actions(d)[0]
+        a = tree_actions(d)[0]
         a["hints"] = f"{a.get('hints', '')}; api_key={PLANTED_KEY}"
 
-    first = _actions(base)[0]["idx"]
+    first = tree_actions(base)[0]["idx"]
     with_points = _dump(dict(base, children=[dict(a, points=[[1.25, 2.5]]) for a in
                                              base["children"]]))  # fmt: skip
     return [
@@ -316,14 +317,14 @@ def _tree(ref: str, rng: random.Random) -> list[Mutation]:
         m("idx_duplicate", each_action(idx=first), "reject"),
         m("idx_string", each_node(lambda n: n.update(idx=str(n["idx"])))),
         m("idx_null", each_action(idx=None), "reject"),
-        m("idx_huge", lambda d: _actions(d)[0].update(idx=10**30)),
-        m("idx_missing", lambda d: _actions(d)[0].pop("idx") and None, "reject"),
+        m("idx_huge", lambda d: tree_actions(d)[0].update(idx=10**30)),
+        m("idx_missing", lambda d: tree_actions(d)[0].pop("idx") and None, "reject"),
         m("node_type_unknown", lambda d: d.update(node_type="Selector"), "reject"),
-        m("node_type_missing", lambda d: _actions(d)[0].pop("node_type") and None, "reject"),
+        m("node_type_missing", lambda d: tree_actions(d)[0].pop("node_type") and None, "reject"),
         m("action_type_unknown", each_action(action_type="teleport"), "reject"),
         m(
             "action_with_children",
-            lambda d: _actions(d)[0].update(children=[copy.deepcopy(_actions(base)[-1])]),
+            lambda d: tree_actions(d)[0].update(children=[copy.deepcopy(tree_actions(base)[-1])]),
             "reject",
         ),
         m("no_children", lambda d: d.update(children=[]), "reject"),
@@ -339,7 +340,7 @@ def _tree(ref: str, rng: random.Random) -> list[Mutation]:
         m("task_name_number", each_action(task_name=42)),
         m("finish_condition_null", each_action(finish_condition=None)),
         m("unknown_fields", each_node(lambda n: n.update(comment="x", weight=3))),
-        m("root_only_action", lambda d: _actions(d)[0]),
+        m("root_only_action", lambda d: tree_actions(d)[0]),
         m("huge_tree_1000_actions", huge),
         m("deep_tree_300_levels", deep),
         m("tree_in_list", lambda d: [d]),

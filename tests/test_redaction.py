@@ -10,6 +10,7 @@ from pathlib import Path
 
 import pytest
 
+import mutation_catalog as catalog
 import mutations as mut
 from lan2cb.errors import LLMError
 from lan2cb.llm import make_provider
@@ -140,7 +141,7 @@ def _with_key(stage: str, ref: str, key: str) -> str:
     if stage in ("dependencies", "replan"):
         data["tasks"][0]["description"] += f" (auth {key})"
     elif stage == "tree":
-        action = mut._actions(data)[0]
+        action = catalog.tree_actions(data)[0]
         action["hints"] = f"{action.get('hints', '')}; key={key}"
     else:  # ready, status
         data["note"] = key
