@@ -6,6 +6,9 @@ one clear line per problem and exits with status 2, never with a traceback.
 
 from __future__ import annotations
 
+import difflib
+import re
+from collections.abc import Iterable
 from dataclasses import dataclass
 
 
@@ -115,3 +118,28 @@ class ReplayMismatch(LLMError):
 
 class BudgetExceeded(LLMError):
     """The LLM budget (calls or cost) is spent; raised before the call that would exceed it."""
+
+
+def with_field_hints(problems: list[Problem], fields: Iterable[str]) -> list[Problem]:
+    """Add "did you mean ..." to unknown-field problems whose name is close to one of ``fields``.
+
+    Args:
+        problems: problems as :func:`lan2cb.world.io.problems_from_pydantic` gives them.
+        fields: the field names the data may use.
+
+    Returns:
+        The problems, unknown-field ones with a suggestion where one is close.
+
+    Example:
+        problems = with_field_hints(problems, Node.model_fields)
+    """
+    names = sorted(fields)
+    out = []
+    for p in problems:
+        if p.reason == "unknown field":
+            name = re.split(r"[.\]]", p.path)[-1]
+            close = difflib.get_close_matches(name, names, n=1, cutoff=0.6)
+            if close:
+                p = Problem(p.path, f"unknown field (did you mean {close[0]!r}?)", p.file)
+        out.append(p)
+    return out

@@ -7,15 +7,13 @@ the text with a short excerpt. Bad input never produces a traceback.
 
 from __future__ import annotations
 
-import difflib
 import json
-import re
 from pathlib import Path
 from typing import Any
 
 import pydantic
 
-from ..errors import Problem, ValidationError
+from ..errors import Problem, ValidationError, with_field_hints
 from ..files import read_text
 from ..jsontext import extract_object, json_error, reply_problems
 from .checks import check_structure
@@ -70,19 +68,6 @@ def _size(data: Any) -> tuple[int, int]:
         if isinstance(node, dict) and isinstance(node.get("children"), list):
             stack.extend((c, d + 1) for c in node["children"])
     return depth, count
-
-
-def _with_hints(problems: list[Problem]) -> list[Problem]:
-    """Add "did you mean ..." to unknown-field problems whose name is close to a node field."""
-    out = []
-    for p in problems:
-        if p.reason == "unknown field":
-            name = re.split(r"[.\]]", p.path)[-1]
-            close = difflib.get_close_matches(name, _FIELDS, n=1, cutoff=0.6)
-            if close:
-                p = Problem(p.path, f"unknown field (did you mean {close[0]!r}?)", p.file)
-        out.append(p)
-    return out
 
 
 def tree_from_data(data: Any) -> Node:
@@ -143,7 +128,7 @@ def tree_from_data(data: Any) -> Node:
     try:
         tree = Node.model_validate(data)
     except pydantic.ValidationError as err:
-        raise ValidationError(_with_hints(reply_problems(err))) from None
+        raise ValidationError(with_field_hints(reply_problems(err), _FIELDS)) from None
     problems = check_structure(tree)
     if problems:
         raise ValidationError(problems)
