@@ -14,15 +14,18 @@ from ..errors import Lan2cbError
 if TYPE_CHECKING:
     pass
 
+from ..llm.retry import DEFAULT_TOTAL_TIMEOUT_S
 from .common import (
     EXIT_FAILED,
     EXIT_INTERRUPTED,
     EXIT_OK,
+    LLM_TIMEOUT_HELP,
     MAX_WALL_HELP,
     _out,
     _stop_signals,
     _wall_limit,
     app,
+    check_llm_timeout,
     fail_bad_input,
 )
 
@@ -44,10 +47,9 @@ def bench(
         typer.Option(
             "--llm-timeout",
             metavar="SECONDS",
-            help="Longest time of one LLM call, retries and waits included; a server that "
-            "stalls or trickles bytes then fails the call (and that run) with a one-line reason.",
+            help=LLM_TIMEOUT_HELP + " (and that run fails).",
         ),
-    ] = 300.0,
+    ] = DEFAULT_TOTAL_TIMEOUT_S,
     template: Annotated[
         str, typer.Option(help="Expert template: both (the paper's ablation), on or off.")
     ] = "both",
@@ -76,10 +78,10 @@ def bench(
     from ..bench.table import aggregate, render_markdown
     from ..runtime.folder import RunLock
 
-    if not llm_timeout > 0:
-        raise fail_bad_input(
-            Lan2cbError(f"--llm-timeout must be more than 0 seconds, got {llm_timeout:g}")
-        )
+    try:
+        check_llm_timeout(llm_timeout)
+    except Lan2cbError as exc:
+        raise fail_bad_input(exc) from None
     choices = {"both": (True, False), "on": (True,), "off": (False,)}
     if template not in choices or faithful not in choices:
         raise fail_bad_input(Lan2cbError("--template and --faithful take both, on or off"))

@@ -166,3 +166,15 @@ def _report(console: Console, record: dict, target: Path) -> None:
     if record.get("gif_skipped"):
         console.print(f"replay.gif {record['gif_skipped']}", markup=False)
     console.print(f"run folder: {target}", markup=False)
+
+
+LLM_TIMEOUT_HELP = (
+    "Longest time of one LLM call, retries and waits included; a server that stalls or trickles "
+    "bytes then fails the call with a one-line reason"
+)
+
+
+def check_llm_timeout(value: float) -> None:
+    """Refuse an ``--llm-timeout`` that is not a positive number of seconds."""
+    if not value > 0:
+        raise Lan2cbError(f"--llm-timeout must be more than 0 seconds, got {value:g}")

@@ -15,10 +15,12 @@ from ..world import load_world
 if TYPE_CHECKING:
     from ..runtime.rerun import Rerun
 
+from ..llm.retry import DEFAULT_TOTAL_TIMEOUT_S
 from .common import (
     EXIT_FAILED,
     EXIT_INTERRUPTED,
     EXIT_OK,
+    LLM_TIMEOUT_HELP,
     MAX_WALL_HELP,
     _default_out,
     _given,
@@ -28,6 +30,7 @@ from .common import (
     _stop_signals,
     _wall_limit,
     app,
+    check_llm_timeout,
     fail_bad_input,
 )
 
@@ -57,11 +60,9 @@ def run(
         typer.Option(
             "--llm-timeout",
             metavar="SECONDS",
-            help="Longest time of one LLM call, retries and waits included; a server that "
-            "stalls or trickles bytes then fails the call with a one-line reason (not used by "
-            "--model manual).",
+            help=LLM_TIMEOUT_HELP + " (not used by --model manual).",
         ),
-    ] = 300.0,
+    ] = DEFAULT_TOTAL_TIMEOUT_S,
     world: Annotated[
         Path | None, typer.Option(help="World file, for a plain-text mission.")
     ] = None,
@@ -121,8 +122,7 @@ def run(
     try:
         if base_url is not None and (model or configured_model()) is None:
             raise Lan2cbError(_BASE_URL_NEEDS_MODEL)
-        if not llm_timeout > 0:
-            raise Lan2cbError(f"--llm-timeout must be more than 0 seconds, got {llm_timeout:g}")
+        check_llm_timeout(llm_timeout)
         if max_time is not None and not max_time > 0:
             raise Lan2cbError(f"--max-time must be more than 0 seconds, got {max_time:g}")
         rerun = _rerun(mission, world, console)
