@@ -39,10 +39,6 @@ from .dialogue import Dialogue, PlannerStats
 from .faithful import FaithfulBookkeeper
 from .replanner import LLMReplanner
 
-REFERENCE_PRICES = "openai/gpt-4.1"
-"""Scripted reference responses stand for what a strong model writes; their cost is shown at this
-model's prices (and labelled so)."""
-
 
 @dataclass
 class PipelineOptions:
