@@ -241,3 +241,60 @@ def test_json_schema() -> None:
 def test_fleet_module_does_not_import_cyclonedds() -> None:
     code = "import sys, lan2cb.ros2.fleet; assert 'cyclonedds' not in sys.modules"
     subprocess.run([sys.executable, "-c", code], check=True)
+
+
+# -- lan2cb validate FLEET.yaml, lan2cb schema --fleet ---------------------------------------
+
+A01 = ROOT / "data" / "missions" / "A01_visit_gather_enclose"
+
+
+def test_validate_fleet_file_through_the_cli() -> None:
+    from typer.testing import CliRunner
+
+    from lan2cb.cli import app
+
+    runner = CliRunner()
+    ok = runner.invoke(app, ["validate", str(HERD_PEN_FLEET)])
+    assert ok.exit_code == 0, ok.output
+    assert "fleet file for 4 robots, 10 objects on DDS domain 0" in ok.output
+    matched = runner.invoke(
+        app, ["validate", str(HERD_PEN_FLEET), "--against", str(HERD_PEN_WORLD)]
+    )
+    assert matched.exit_code == 0 and "matches" in matched.output, matched.output
+    wrong = runner.invoke(app, ["validate", str(HERD_PEN_FLEET), "--against", str(A01)])
+    assert wrong.exit_code == 2
+    lines = wrong.output.strip().splitlines()
+    assert "robots: world robot 4 has no entry" in wrong.output
+    assert all(line.startswith(f"error: {HERD_PEN_FLEET}: ") for line in lines), lines
+    assert "Traceback" not in wrong.output
+    not_fleet = runner.invoke(app, ["validate", str(HERD_PEN_WORLD), "--against", str(A01)])
+    assert not_fleet.exit_code == 2 and "--against is only for a fleet file" in not_fleet.output
+
+
+def test_validate_bad_fleet_file_one_line_each(tmp_path: Path) -> None:
+    from typer.testing import CliRunner
+
+    from lan2cb.cli import app
+
+    bad = tmp_path / "fleet.yaml"
+    bad.write_text(
+        "domain: 300\nrobots:\n  0: {namespace: 0robot, kind: holonomik}\n  1: {namespce: r1}\n",
+        encoding="utf-8",
+    )
+    result = CliRunner().invoke(app, ["validate", str(bad)])
+    assert result.exit_code == 2
+    lines = result.output.strip().splitlines()
+    assert len(lines) >= 4 and all(line.startswith(f"error: {bad}: ") for line in lines), lines
+    assert any("domain" in line for line in lines)
+    assert any("did you mean 'namespace'" in line for line in lines), lines
+
+
+def test_schema_fleet_through_the_cli(tmp_path: Path) -> None:
+    from typer.testing import CliRunner
+
+    from lan2cb.cli import app
+
+    out = tmp_path / "fleet.schema.json"
+    result = CliRunner().invoke(app, ["schema", "--fleet", "--out", str(out)])
+    assert result.exit_code == 0, result.output
+    assert json.loads(out.read_text(encoding="utf-8")) == fleet_json_schema()

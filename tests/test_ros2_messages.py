@@ -10,8 +10,6 @@ from __future__ import annotations
 import dataclasses
 import math
 import os
-import random
-import socket
 import struct
 import subprocess
 import sys
@@ -28,10 +26,12 @@ from cyclonedds.idl import Endianness
 from hypothesis import given, settings
 from hypothesis import strategies as st
 from rosbags.typesys import Stores, get_typestore
+from tests.dds_fixtures import fresh_domain, need_loopback_dds
 
 from lan2cb.errors import Lan2cbError
 from lan2cb.ros2 import INSTALL_HINT, MissingExtraError
 from lan2cb.ros2 import messages as m
+from lan2cb.ros2.dds import LOOPBACK_CONFIG
 
 TYPESTORE = get_typestore(Stores.ROS2_HUMBLE)
 XCDR1_LE_HEADER = b"\x00\x01\x00\x00"
@@ -262,14 +262,6 @@ def test_package_imports_without_cyclonedds() -> None:
 
 # -- Two processes over DDS on the loopback interface ----------------------------------------
 
-LOOPBACK_CONFIG = (
-    '<CycloneDDS><Domain Id="any"><General><Interfaces><NetworkInterface name="lo"/>'
-    "</Interfaces><AllowMulticast>false</AllowMulticast></General><Discovery>"
-    "<ParticipantIndex>auto</ParticipantIndex><MaxAutoParticipantIndex>30</MaxAutoParticipantIndex>"
-    '<Peers><Peer address="127.0.0.1"/></Peers></Discovery></Domain></CycloneDDS>'
-)
-"""Unicast discovery on 127.0.0.1 only: needs no multicast and sends nothing off the machine."""
-
 DDS_SCRIPT = textwrap.dedent(
     """
     import sys, time
@@ -308,23 +300,10 @@ DDS_SCRIPT = textwrap.dedent(
 )
 
 
-def loopback_udp_works() -> bool:
-    try:
-        with socket.socket(socket.AF_INET, socket.SOCK_DGRAM) as rx:
-            rx.bind(("127.0.0.1", 0))
-            rx.settimeout(1.0)
-            with socket.socket(socket.AF_INET, socket.SOCK_DGRAM) as tx:
-                tx.sendto(b"ping", rx.getsockname())
-            return rx.recv(16) == b"ping"
-    except OSError:
-        return False
-
-
 def test_twist_between_two_processes() -> None:
     """A Twist written on ``rt/robot0/cmd_vel`` in one process is read in another."""
-    if not loopback_udp_works():
-        pytest.skip("UDP over 127.0.0.1 is unavailable, so DDS cannot run here")
-    domain = random.randint(1, 200)
+    need_loopback_dds()
+    domain = fresh_domain()
     env = {**os.environ, "CYCLONEDDS_URI": LOOPBACK_CONFIG}
     limit = "8"
 

@@ -83,6 +83,11 @@ class RunFolderBusy(RunFolderError):
     """Another lan2cb process holds the run folder's lock."""
 
 
+class FleetError(Lan2cbError):
+    """A ROS 2 fleet cannot be reached or used: DDS would not start, or a robot or object sent no
+    pose within the start timeout (the message says which topic, on which domain)."""
+
+
 class LLMError(Lan2cbError):
     """An LLM call failed for good (after retries), or a provider was misused.
 

@@ -1,4 +1,5 @@
-"""``lan2cb validate``: check any input file (world, mission, plan folder, tree, code unit)."""
+"""``lan2cb validate``: check any input file (world, mission, plan folder, tree, code unit, fleet
+file)."""
 
 from __future__ import annotations
 
@@ -49,6 +50,36 @@ def is_mission_data(data: object) -> bool:
     return bool(keys & _MISSION_KEYS) and not keys & _WORLD_KEYS
 
 
+def is_fleet_data(data: object) -> bool:
+    """True if YAML data is a fleet file (``robots`` mapping ids to namespaces, no ``arena``)."""
+    if not isinstance(data, dict) or "arena" in data or "world" in data:
+        return False
+    robots = data.get("robots")
+    if "domain" in data or "transform" in data:
+        return True
+    return isinstance(robots, dict) and any(
+        isinstance(r, dict) and "namespace" in r for r in robots.values()
+    )
+
+
+def _world_of(path: Path) -> World:
+    """The world of a world file, a mission.yaml or a mission folder."""
+    from .mission import mission_path
+
+    if path.is_dir() or is_mission_data(read_yaml(path)):
+        return load_mission(mission_path(path)).world
+    return load_world(path)
+
+
+def _validate_fleet(p: Path, against: Path | None) -> str:
+    from .ros2.fleet import load_fleet
+
+    world = _world_of(against) if against is not None else None
+    fleet = load_fleet(p, world)
+    what = f"fleet file for {len(fleet.robots)} robots, {len(fleet.objects)} objects on DDS domain {fleet.domain}"
+    return f"ok: {p}: {what}" + (f", matches {against}" if against is not None else "")
+
+
 def world_text(world: World) -> str:
     """A world's contents in a few words: ``world with 3 robots, 1 objects, ...``."""
     return (
@@ -66,15 +97,28 @@ def mission_text(mission: Mission) -> str:
     return f"mission {mission.id!r} ({', '.join(about)}), {world_text(mission.world)}"
 
 
-def validate_path(path: str | Path) -> str:
+def validate_path(path: str | Path, against: str | Path | None = None) -> str:
     """Validate ``path`` and return a one-line summary; raise :class:`ValidationError` listing
     every problem (file, field, reason).
 
     ``path`` is a world file, a mission.yaml (checked whole, with the model ``lan2cb run`` uses), a
     mission folder, a plan folder (``plan/``, checked against the mission.yaml of its parent) or a
-    mission folder holding one, a ``bt.json`` or a code unit (``.py``).
+    mission folder holding one, a ``bt.json``, a code unit (``.py``) or a fleet file (checked
+    against ``against``, a world file or mission, when given).
     """
     p = Path(path)
+    if against is not None:
+        if p.is_dir() or p.suffix in (".json", ".py") or not is_fleet_data(read_yaml(p)):
+            raise ValidationError(
+                [
+                    Problem(
+                        "",
+                        "--against is only for a fleet file (domain, robots: namespaces)",
+                        str(p),
+                    )
+                ]
+            )
+        return _validate_fleet(p, Path(against))
     if p.is_dir():
         return _validate_folder(p)
     if p.suffix == ".json":
@@ -85,7 +129,10 @@ def validate_path(path: str | Path) -> str:
         return f"ok: {p}: behavior tree with {sum(1 for _ in tree.iter_nodes())} nodes"
     if p.suffix == ".py":
         return _validate_unit(p)
-    if is_mission_data(read_yaml(p)):
+    data = read_yaml(p)
+    if is_fleet_data(data):
+        return _validate_fleet(p, None)
+    if is_mission_data(data):
         return f"ok: {p}: {mission_text(load_mission(p))}"
     return f"ok: {p}: {world_text(load_world(p))}"
 

@@ -8,12 +8,14 @@ from typing import TYPE_CHECKING, Annotated
 import typer
 from rich.console import Console
 
-from ..errors import Lan2cbError
+from ..errors import FleetError, Lan2cbError
 from ..mission import Mission
 from ..world import load_world
 
 if TYPE_CHECKING:
+    from ..ros2.bridge import FleetPlant
     from ..runtime.rerun import Rerun
+    from ..runtime.stopping import StopRequest
 
 from ..llm.retry import DEFAULT_TOTAL_TIMEOUT_S
 from .common import (
@@ -23,6 +25,7 @@ from .common import (
     LLM_TIMEOUT_HELP,
     MAX_WALL_HELP,
     _default_out,
+    _err,
     _given,
     _out,
     _progress,
@@ -109,6 +112,22 @@ def run(
             help=MAX_WALL_HELP + " With --model manual there is no limit unless this is given.",
         ),
     ] = None,
+    fleet: Annotated[
+        Path | None,
+        typer.Option(
+            "--fleet",
+            metavar="FLEET.yaml",
+            help="Drive a ROS 2 fleet over DDS instead of the simulator: poses in, Twists out, "
+            "in real time (needs the ros2 extra).",
+        ),
+    ] = None,
+    loopback: Annotated[
+        bool,
+        typer.Option(
+            "--loopback",
+            help="With --fleet: DDS over 127.0.0.1 only (the fleet is on this machine).",
+        ),
+    ] = False,
 ) -> None:
     """Run a mission: with an LLM, with its reference responses when no LLM is configured, or its
     hand-written plan; writes a run folder."""
@@ -138,6 +157,9 @@ def run(
             meta, root = _load_mission_arg(mission, world)
         target = out or _default_out(meta.id)
         check_run_folder(target, force=force)
+        if loopback and fleet is None:
+            raise Lan2cbError("--loopback is only for --fleet (DDS on this machine)")
+        plant = _connect(fleet, meta, loopback, console, stop) if fleet is not None else None
         limit = max_time or meta.limits.max_time
         chosen = (
             rerun.pick_model(model, configured_model()) if rerun else model or configured_model()
@@ -153,7 +175,7 @@ def run(
             runner = lambda tick: run_plan_folder(  # noqa: E731
                 root, target, seed=seed, gif=gif, max_time=max_time,
                 condition_every=condition_every, on_tick=tick, max_wall=wall, force=force,
-                stop=stop,
+                stop=stop, plant=plant,
             )  # fmt: skip
         else:
             if chosen is None:
@@ -187,11 +209,18 @@ def run(
             runner = lambda tick: run_mission(  # noqa: E731
                 meta, provider, target, options=options, oracle=oracle, seed=seed, gif=gif,
                 max_time=max_time, max_wall=wall, on_tick=tick, force=force, stop=stop,
-                source=root,
+                source=root, plant=plant,
             )  # fmt: skip
-        with _progress(console) as progress:
-            task = progress.add_task("running", total=limit)
-            _, record = runner(lambda t: progress.update(task, completed=t))
+        try:
+            with _progress(console) as progress:
+                task = progress.add_task("running", total=limit)
+                _, record = runner(lambda t: progress.update(task, completed=t))
+        finally:
+            if plant is not None:
+                plant.close()  # zero Twists to every robot, whatever happened
+    except FleetError as exc:
+        _err().print(f"error: {exc}", markup=False)
+        raise typer.Exit(EXIT_INTERRUPTED if stop.requested else EXIT_FAILED) from None
     except Lan2cbError as exc:
         raise fail_bad_input(exc) from None
     _report(console, record, target)
@@ -205,6 +234,44 @@ _BASE_URL_NEEDS_MODEL = (
     "--base-url needs a model: give --model NAME (or set LAN2CB_MODEL); without one no server is "
     "called (the reference responses or the hand-written plan are used)"
 )
+
+
+def _connect(
+    path: Path, mission: Mission, loopback: bool, console: Console, stop: StopRequest
+) -> FleetPlant:
+    """The fleet of ``path`` for ``mission``'s world, once every robot and object sent a pose."""
+    from ..ros2 import require_cyclonedds
+    from ..ros2.fleet import load_fleet
+
+    require_cyclonedds()
+    from ..ros2.bridge import FleetPlant
+
+    fleet = load_fleet(path, mission.world)
+    plant = FleetPlant(mission.world, fleet, loopback=loopback)
+    try:
+        count = len(fleet.robots) + len(fleet.objects)
+        console.print(
+            f"waiting for the first pose of {count} robots and objects on DDS domain "
+            f"{fleet.domain}{' (loopback)' if loopback else ''}, up to {fleet.start_timeout_s:g} s",
+            markup=False,
+        )
+        plant.wait_for_poses(
+            stop=lambda: stop.requested,
+            on_wait=lambda missing: console.print(
+                f"  still waiting for {len(missing)}: {', '.join(missing[:4])}"
+                + (" ..." if len(missing) > 4 else ""),
+                markup=False,
+            ),
+        )
+    except BaseException:
+        plant.close()
+        raise
+    console.print(
+        f"fleet connected: {len(fleet.robots)} robots, {len(fleet.objects)} objects; "
+        "the mission is planned for the measured positions",
+        markup=False,
+    )
+    return plant
 
 
 def _rerun(path: Path, world: Path | None, console: Console) -> Rerun | None:

@@ -33,16 +33,25 @@ def validate(
     path: Annotated[
         Path,
         typer.Argument(
-            help="A world file, a mission folder or mission.yaml, a plan folder, a bt.json or a "
-            "code unit (.py)."
+            help="A world file, a mission folder or mission.yaml, a plan folder, a bt.json, a "
+            "code unit (.py) or a fleet file."
         ),
     ],
+    against: Annotated[
+        Path | None,
+        typer.Option(
+            "--against",
+            metavar="WORLD_OR_MISSION",
+            help="Also check a fleet file against this world file or mission (every robot "
+            "mapped, kinds, pose topics of moving objects).",
+        ),
+    ] = None,
 ) -> None:
     """Check an input file; print every problem with its file, field and reason."""
     from ..validate import validate_path
 
     try:
-        summary = validate_path(path)
+        summary = validate_path(path, against)
     except Lan2cbError as exc:
         raise fail_bad_input(exc) from None
     _out().print(summary, markup=False)
@@ -51,9 +60,14 @@ def validate(
 @app.command()
 def schema(
     out: Annotated[Path | None, typer.Option(help="Write to this file instead of stdout.")] = None,
+    fleet: Annotated[
+        bool, typer.Option("--fleet", help="The schema of fleet files instead of world files.")
+    ] = False,
 ) -> None:
-    """Print the JSON Schema of world files."""
-    text = json.dumps(world_json_schema(), indent=2)
+    """Print the JSON Schema of world files (or of fleet files, with --fleet)."""
+    from ..ros2.fleet import fleet_json_schema
+
+    text = json.dumps(fleet_json_schema() if fleet else world_json_schema(), indent=2)
     if out is None:
         typer.echo(text)
     else:

@@ -28,6 +28,7 @@ from ..mission import Mission
 from ..prompts import PromptBook
 from ..runtime.executive import RunOutcome
 from ..runtime.plan import Plan
+from ..runtime.plant import Plant
 from ..runtime.record import apply_oracle
 from ..runtime.runfolder import Setup, SetupFailed, execute
 from ..runtime.session import SessionLog
@@ -161,12 +162,16 @@ def run_mission(
     force: bool = False,
     stop: StopRequest | None = None,
     source: Path | None = None,
+    plant: Plant | None = None,
 ) -> tuple[RunOutcome | None, dict[str, Any]]:
     """Run ``mission`` with the LLM pipeline into the run folder ``out`` (``max_wall``: the
     executive's wall-clock limit, seconds; ``force``: replace an earlier run in ``out``;
     ``stop``: the stop request SIGINT/SIGTERM go to, default one of its own; ``source``: the
-    mission's folder, recorded for running it again; see :func:`..runtime.runfolder.execute`)."""
+    mission's folder, recorded for running it again; ``plant``: a ROS 2 fleet to drive instead
+    of the simulator; see :func:`..runtime.runfolder.execute`)."""
     opts = options or PipelineOptions()
+    if plant is not None:  # plan for the positions the fleet measured
+        mission = mission.model_copy(update={"world": plant.world})
     meter = UsageMeter()
     stats = PlannerStats()
     assumptions: list[str] = []
@@ -185,7 +190,7 @@ def run_mission(
         return execute(
             mission, _setup(mission, provider, opts, meter, stats, seed, assumptions, active),
             out, seed=seed, gif=gif, max_time=max_time, max_wall=max_wall, on_tick=on_tick,
-            config=config, finalize=finalize, force=force, stop=active, source=source,
+            config=config, finalize=finalize, force=force, stop=active, source=source, plant=plant,
         )  # fmt: skip
 
 

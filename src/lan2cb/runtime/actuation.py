@@ -1,6 +1,7 @@
-"""Actuation: the controller's velocities through the safety shield into the simulator, with the
-shield's interventions counted (all of them) and logged (the safety ones, once per simulated
-second, grouped by robot and reason)."""
+"""Actuation: the controller's velocities through the safety shield into the plant (the simulator,
+or a ROS 2 fleet through :class:`lan2cb.ros2.bridge.FleetPlant`), with the shield's interventions
+counted (all of them) and logged (the safety ones, once per simulated second, grouped by robot and
+reason), and the plant's own faults (a fleet's stale poses) reported."""
 
 from __future__ import annotations
 
@@ -12,27 +13,38 @@ import numpy as np
 
 from ..behaviors.controller import Controller
 from ..behaviors.shield import Shield
-from ..sim import Simulator
+from .plant import Plant
 
 SAFETY_REASONS = ("arena", "obstacle", "forbidden", "separation")
 """Shield interventions that are logged (speed and acceleration clamps are routine)."""
 
 
 class Actuator:
-    """Steps the simulator with the shielded velocities of the controller's commands.
+    """Steps the plant with the shielded velocities of the controller's commands.
 
     Args:
-        sim: the simulator.
+        sim: the plant (the simulator, or a fleet).
         controller: turns the robots' commands into desired velocities.
         log: called as ``log("shield", interventions={...})`` with the safety interventions of the
             last simulated second.
+        on_fault: called with each fault the plant reports after a step, as
+            ``(robot|object, id, message)`` (plants with a ``drain_faults()`` method).
 
     Attributes:
         counts: every intervention so far, by reason.
     """
 
-    def __init__(self, sim: Simulator, controller: Controller, log: Callable[..., Any]) -> None:
+    def __init__(
+        self,
+        sim: Plant,
+        controller: Controller,
+        log: Callable[..., Any],
+        on_fault: Callable[[str, int, str], None] | None = None,
+    ) -> None:
         self.sim = sim
+        drain = getattr(sim, "drain_faults", None)
+        self._drain: Callable[[], list[tuple[str, int, str]]] | None = drain
+        self._on_fault = on_fault
         self.controller = controller
         self.shield = Shield(sim.world)
         self.counts: Counter[str] = Counter()
@@ -52,6 +64,9 @@ class Actuator:
                 self._window[f"{item.robot_id}:{item.reason}"] += 1
         self.sim.step(result.velocities)
         self._previous = result.velocities
+        if self._drain is not None and self._on_fault is not None:
+            for fault in self._drain():
+                self._on_fault(*fault)
         if self.sim.tick % self._flush_every == 0:
             self.flush()
 

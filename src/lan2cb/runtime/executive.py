@@ -1,7 +1,8 @@
-"""The executive: runs a plan on the simulator until the mission finishes.
+"""The executive: runs a plan on the simulator (or a ROS 2 fleet in its place) until the mission
+finishes.
 
 Each tick: snapshot -> execute units (in the sandbox) -> commands -> controller -> shield ->
-simulator step. Trigger, finish and mission-finish units are evaluated every ``condition_every``
+plant step (the simulator's, or a fleet's: send Twists, wait for ``dt``, read poses). Trigger, finish and mission-finish units are evaluated every ``condition_every``
 ticks. An action that finishes advances the tree (deterministic semantics) and the newly ready
 actions get their units deployed; a trigger calls the replanner. Every event goes to the session log.
 A stop request (SIGINT/SIGTERM, :mod:`.stopping`) is checked before every tick and ends the run
@@ -45,6 +46,7 @@ from .outcome import (
     timeline_frame,
 )
 from .plan import MISSION_UNIT, Plan, Unit, UnitKind, unit_id
+from .plant import Plant
 from .session import SessionLog
 from .snapshot import NodeClock, dynamic_state
 from .sources import PlanUnits, Replanner, UnitSource
@@ -86,6 +88,8 @@ class Executive:
         apply_finish: the tree after an action finished (default: the deterministic semantics).
         stop: a stop request (SIGINT/SIGTERM), checked before every tick (stop reason
             ``interrupted``).
+        plant: what is driven (default: a new :class:`~lan2cb.sim.Simulator` of the world; a
+            fleet's plant brings its own world, with the measured positions).
     """
 
     def __init__(
@@ -104,6 +108,7 @@ class Executive:
         select_ready: Callable[[Node], list[Node]] | None = None,
         apply_finish: Callable[[Node, int, bool], Node] | None = None,
         stop: StopRequest | None = None,
+        plant: Plant | None = None,
     ) -> None:
         if condition_every < 1:
             raise Lan2cbError(f"condition_every must be at least 1, got {condition_every}")
@@ -117,9 +122,9 @@ class Executive:
         self.done_grace_s = done_grace_s
         self.select_ready = select_ready or ready_actions
         self.apply_finish = apply_finish or finish_action
-        self.sim = Simulator(self.world, seed=seed)
+        self.sim: Plant = plant if plant is not None else Simulator(self.world, seed=seed)
         self.controller = Controller(self.world)
-        self.actuator = Actuator(self.sim, self.controller, self._event)
+        self.actuator = Actuator(self.sim, self.controller, self._event, self._plant_fault)
         self._own_sandbox = sandbox is None
         self.sandbox = sandbox or Sandbox(self.world)
         self.tree = validate_tree(plan.tree, self.world)
@@ -226,6 +231,11 @@ class Executive:
             traceback=result.traceback,
         )
 
+    def _plant_fault(self, what: str, ident: int, message: str) -> None:
+        """A fault of the plant itself (a fleet robot's stale pose): counted and logged."""
+        self.counts["faults"] += 1
+        self._event("fleet_fault", message=message, **{what: ident})
+
     # -- the loop -----------------------------------------------------------------------------
     def run(self, max_time: float | None = None, max_wall: float | None = None) -> RunOutcome:
         """Run until the mission-finish unit fires, ``max_time`` simulated seconds (default: the
@@ -243,6 +253,9 @@ class Executive:
         finished = False
         done_since: float | None = None
         try:
+            begin = getattr(self.sim, "start", None)
+            if callable(begin):  # a fleet: hold the robots, first poses, the real-time clock
+                begin()
             if self.mission_unit is not None:
                 self._deploy_mission(self.mission_unit)
             self._tree_changed("initial")
@@ -283,6 +296,9 @@ class Executive:
             self._last_error = str(exc)
             self._event("error", message=str(exc))
         finally:
+            halt = getattr(self.sim, "stop_all", None)
+            if callable(halt):  # a fleet: every robot gets a zero Twist on every way out
+                halt()
             unit_times = self._unit_times()
             if self._own_sandbox:
                 self.sandbox.close()

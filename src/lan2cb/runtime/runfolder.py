@@ -34,6 +34,7 @@ from .executive import Executive, Replanner, RunOutcome, UnitSource, timeline_fr
 from .folder import RunFiles, RunLock, claim_run_folder
 from .outcome import stopped_frame
 from .plan import Plan, load_plan
+from .plant import Plant
 from .record import EMPTY_LLM, apply_oracle, failed_record, mission_to_data, result_record
 from .session import SessionLog, read_session
 from .stopping import StopRequest, stop_on_signals
@@ -98,6 +99,7 @@ def execute(
     force: bool = False,
     stop: StopRequest | None = None,
     source: Path | None = None,
+    plant: Plant | None = None,
 ) -> tuple[RunOutcome | None, dict[str, Any]]:
     """Run a mission into the run folder ``out``; returns the outcome (None if setup failed) and
     the result record.
@@ -109,17 +111,22 @@ def execute(
     ``finalize`` may add to the record (LLM usage, the oracle's verdict) before it is written.
     ``stop``: the stop request SIGINT/SIGTERM go to (default: one of its own, for the duration of
     the run). ``source``: the mission's folder, recorded (``result.json``'s ``source``) so that
-    the run can be run again with its reference responses and oracle.
+    the run can be run again with its reference responses and oracle. ``plant``: what the
+    executive drives instead of a new simulator (a ROS 2 fleet); its ``world`` (the measured
+    positions) replaces the mission's, and its ``description`` is recorded in the config.
 
     Raises:
         RunFolderError: ``out`` is not empty (without ``force``), not safe to replace, or used by
             another run.
     """
     config = {**(config or {}), "source": None if source is None else str(Path(source).resolve())}
+    if plant is not None:
+        mission = mission.model_copy(update={"world": plant.world})
+        config["plant"] = getattr(plant, "description", type(plant).__name__)
     with stop_on_signals(stop) as active, claim_run_folder(out, force=force):
         return _execute(mission, setup, RunFiles(out), active, seed=seed, gif=gif,
                         condition_every=condition_every, max_time=max_time, max_wall=max_wall,
-                        on_tick=on_tick, config=config, finalize=finalize)  # fmt: skip
+                        on_tick=on_tick, config=config, finalize=finalize, plant=plant)  # fmt: skip
 
 
 def _execute(
@@ -136,6 +143,7 @@ def _execute(
     on_tick: Callable[[float], None] | None,
     config: dict[str, Any],
     finalize: Callable[[RunOutcome | None, dict[str, Any]], None] | None,
+    plant: Plant | None = None,
 ) -> tuple[RunOutcome | None, dict[str, Any]]:
     """:func:`execute` in a claimed folder."""
     outcome: RunOutcome | None = None
@@ -164,6 +172,7 @@ def _execute(
                     mission, ready.plan, log, units=ready.units, replanner=ready.replanner,
                     seed=seed, condition_every=condition_every, on_tick=on_tick, sandbox=sandbox,
                     select_ready=ready.select_ready, apply_finish=ready.apply_finish, stop=stop,
+                    plant=plant,
                 )  # fmt: skip
                 outcome = executive.run(max_time=max_time, max_wall=max_wall)
                 save_final_plan(outcome, files.plan)

@@ -36,6 +36,7 @@ _EVENT_TEXT = {
     "finish": "node {node} finished: {task}",
     "replan": "replan after node {node}: {outcome}",
     "fault": "unit {unit} (node {node}): {error}: {message}{line}",
+    "fleet_fault": "fleet: {message}",
     "gate_failure": "unit {unit} ({kind}) rejected by the code gate: {problems}",
     "llm_error": "LLM error in stage {stage}: {message}",
     "error": "{reason}: {message}",
