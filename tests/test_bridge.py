@@ -253,6 +253,10 @@ def test_dataset_mission_on_the_fleet_matches_the_simulator(domain: int, tmp_pat
     assert checked.exit_code == 0, checked.output
     session = (tmp_path / "fleet_run" / "session.jsonl").read_text(encoding="utf-8")
     assert "ROS 2 fleet on DDS domain" in session
+    replayed = runner.invoke(app, ["replay", str(tmp_path / "fleet_run")])
+    assert replayed.exit_code == 0, replayed.output
+    assert "the recording drove a ROS 2 fleet on DDS domain" in replayed.output
+    assert "replay ran on the simulator" in replayed.output
 
 
 def commands_listener(domain: int, robots: list[int]) -> tuple[DdsLink, dict[int, object]]:
@@ -377,3 +381,17 @@ def test_fleet_without_the_extra_names_the_install(monkeypatch: pytest.MonkeyPat
     assert result.stderr.strip() == (
         "error: ROS 2 support needs the ros2 extra: pip install 'lan2cb[ros2]'"
     )
+
+
+def test_measured_poses_outside_the_arena_are_refused(served: FleetServer) -> None:
+    shifted = served.fleet.model_copy(
+        update={"transform": served.fleet.transform.model_copy(update={"x": 30.0})}
+    )
+    with (
+        FleetPlant(two_robot_world(), shifted, loopback=True) as plant,
+        pytest.raises(FleetError) as err,
+    ):
+        plant.wait_for_poses(5.0)
+    text = str(err.value)
+    assert text.startswith("the fleet's measured poses do not fit the world: robot 0 at (35, 5)")
+    assert "check the fleet file's transform" in text

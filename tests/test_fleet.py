@@ -298,3 +298,14 @@ def test_schema_fleet_through_the_cli(tmp_path: Path) -> None:
     result = CliRunner().invoke(app, ["schema", "--fleet", "--out", str(out)])
     assert result.exit_code == 0, result.output
     assert json.loads(out.read_text(encoding="utf-8")) == fleet_json_schema()
+
+
+def test_readme_fleet_example_is_valid(tmp_path: Path) -> None:
+    """The fleet file shown in the README's "Run on ROS 2 robots" section loads."""
+    readme = (ROOT / "README.md").read_text(encoding="utf-8")
+    after = readme[readme.index("**Connecting your robots: the fleet file.**") :]
+    block = after[after.index("```yaml") + len("```yaml") : after.index("```\n", 10)]
+    path = tmp_path / "fleet.yaml"
+    path.write_text(block, encoding="utf-8")
+    fleet = load_fleet(path)
+    assert fleet.robots[1].pose.source == "mocap" and fleet.transform.x == 2.0

@@ -263,6 +263,7 @@ def _connect(
                 markup=False,
             ),
         )
+        plant.stop_all()  # lan2cb has the robots now: held until the run starts
     except BaseException:
         plant.close()
         raise

@@ -210,6 +210,15 @@ def replay(
     if report.record.get("stop_reason") == "interrupted" or stop.requested:
         _report(console, report.record, out or run_dir / "replay")
         raise typer.Exit(EXIT_INTERRUPTED)
+    if report.plant is not None:  # a fleet run, replayed on the simulator: a comparison only
+        same = "identical" if report.identical else f"differs from frame {report.first_difference}"
+        console.print(
+            f"the recording drove a {report.plant}; the replay ran on the simulator: {same}, "
+            f"largest robot deviation {report.deviation_m:.3f} m ({report.ticks} frames)",
+            markup=False,
+        )
+        _report(console, report.record, out or run_dir / "replay")
+        raise typer.Exit(EXIT_OK)
     if report.identical:
         console.print(f"replay identical to the recording ({report.ticks} frames)", markup=False)
     else:

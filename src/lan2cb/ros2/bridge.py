@@ -39,6 +39,7 @@ from lan2cb.ros2.messages import Odometry, PoseStamped, Twist, Vector3, quaterni
 from lan2cb.ros2.messages import stamp_to_seconds as _seconds
 from lan2cb.sim.coverage import CoverageTracker
 from lan2cb.sim.trajectory import Trajectory
+from lan2cb.world.checks import check_world
 from lan2cb.world.model import World
 
 __all__ = ["FleetPlant", "PoseSample", "body_twist"]
@@ -209,7 +210,9 @@ class FleetPlant:
             on_wait: called about once a second with what is still missing.
 
         Raises:
-            FleetError: the limit passed (or ``stop``) with poses missing; the message lists them.
+            FleetError: the limit passed (or ``stop``) with poses missing (the message lists them),
+                or the measured poses do not fit the world (a robot outside the arena, in an
+                obstacle or overlapping another: a wrong transform, say).
         """
         limit = self.fleet.start_timeout_s if timeout_s is None else float(timeout_s)
         end = time.monotonic() + limit
@@ -233,7 +236,17 @@ class FleetPlant:
                 told = now
                 on_wait(missing)
             time.sleep(0.01)
-        self.world = self._measured_world()
+        measured = self._measured_world()
+        problems = [p.reason for p in check_world(measured)]
+        if problems:
+            shown = "; ".join(problems[:3]) + (
+                f"; and {len(problems) - 3} more" if len(problems) > 3 else ""
+            )
+            raise FleetError(
+                f"the fleet's measured poses do not fit the world: {shown} (check the fleet file's "
+                "transform and the world's arena and robot radii)"
+            )
+        self.world = measured
         self._set_arrays()
         return self.world
 

@@ -72,6 +72,11 @@ class ReplayReport:
     first_difference: int | None
     outcome: RunOutcome | None
     record: dict[str, Any]
+    plant: str | None = None
+    """What the recording drove when it was not the simulator (a ROS 2 fleet): the replay runs on
+    the simulator, so differences are expected."""
+    deviation_m: float = 0.0
+    """The largest distance between a recorded and a replayed robot position (common frames)."""
 
 
 def replay(
@@ -127,7 +132,7 @@ def _replay(
         )
     if config.get("mode") == "llm" and llm_replay is not None:
         outcome, record = llm_replay(files.root, target, gif)
-        return _compare(files, target, outcome, record)
+        return _compare(files, target, outcome, record, config.get("plant"))
     mission = load_mission(files.mission)
     units = RecordedUnits(events)
     mission_unit = units.take("mission_finished")
@@ -140,7 +145,7 @@ def _replay(
         max_time=replay_max_time(events), config={"mode": "plan"}, stop=stop,
         source=Path(config["source"]) if config.get("source") else None,
     )  # fmt: skip
-    return _compare(files, target, outcome, record)
+    return _compare(files, target, outcome, record, config.get("plant"))
 
 
 def replay_max_time(events: list[dict[str, Any]]) -> float | None:
@@ -156,12 +161,19 @@ def replay_max_time(events: list[dict[str, Any]]) -> float | None:
 
 
 def _compare(
-    files: RunFiles, target: Path, outcome: RunOutcome | None, record: dict[str, Any]
+    files: RunFiles,
+    target: Path,
+    outcome: RunOutcome | None,
+    record: dict[str, Any],
+    plant: str | None = None,
 ) -> ReplayReport:
     recorded = Trajectory.load(files.trajectory)
     fresh = Trajectory.load(RunFiles(target).trajectory)
     first = _first_difference(recorded, fresh)
-    return ReplayReport(first is None, fresh.robots.shape[0], first, outcome, record)
+    n = min(len(recorded.times), len(fresh.times))
+    gap = np.linalg.norm(recorded.robots[:n] - fresh.robots[:n], axis=-1) if n else np.zeros(1)
+    return ReplayReport(first is None, fresh.robots.shape[0], first, outcome, record, plant,
+                        float(gap.max()) if gap.size else 0.0)  # fmt: skip
 
 
 def _first_difference(a: Trajectory, b: Trajectory) -> int | None:
