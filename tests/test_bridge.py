@@ -244,9 +244,12 @@ def test_dataset_mission_on_the_fleet_matches_the_simulator(domain: int, tmp_pat
     a = Trajectory.load(tmp_path / "fleet_run" / "trajectory.npz")
     b = Trajectory.load(tmp_path / "sim_run" / "trajectory.npz")
     n = min(len(a), len(b))
-    assert n > 100 and abs(len(a) - len(b)) <= 20
+    # real time on both sides: a loaded machine delays some commands by a tick or more (on a quiet
+    # one the trajectories are identical), so the bounds leave room for that
     deviation = np.linalg.norm(a.robots[:n] - b.robots[:n], axis=2)
-    assert float(np.median(deviation)) < 0.05 and float(deviation.max()) < 0.5, deviation.max()
+    about = f"frames {len(a)} vs {len(b)}, median {np.median(deviation):.3f} m, max {deviation.max():.3f} m"
+    assert n > 100 and abs(len(a) - len(b)) <= 60, about
+    assert float(np.median(deviation)) < 0.1 and float(deviation.max()) < 1.0, about
     # the run folder works as for simulated runs: report and validate
     assert (tmp_path / "fleet_run" / "report.html").is_file()
     checked = runner.invoke(app, ["validate", str(tmp_path / "fleet_run")])

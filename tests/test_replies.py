@@ -460,6 +460,8 @@ def test_a_standardise_reply_without_sections_is_repaired() -> None:
 class FakeSandbox:
     """Gate and dry run stand-ins: a unit fails its dry run when its source divides by zero."""
 
+    packs = ()  # no behavior packs: the knowledge base is the built-in library's
+
     def __init__(self) -> None:
         self.loaded: set[str] = set()
 

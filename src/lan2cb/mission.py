@@ -8,6 +8,7 @@ from typing import Any, Literal
 import pydantic
 from pydantic import Field
 
+from .behaviors.packs import absolute_spec
 from .errors import Problem, ValidationError
 from .world.io import problems_from_pydantic, read_yaml, world_from_data
 from .world.model import StrictModel, World
@@ -28,6 +29,10 @@ class MissionMeta(StrictModel):
     category: Literal["A", "B", "C"] | None = None
     description: str = ""
     limits: Limits = Field(default_factory=Limits)
+    packs: list[str] = Field(default_factory=list)
+    """Behavior packs the mission's units use (:mod:`lan2cb.behaviors.packs`): ``.py`` files or
+    package folders (relative to the mission's folder in ``mission.yaml``, absolute once loaded)
+    or module names."""
 
 
 class Mission(MissionMeta):
@@ -65,7 +70,8 @@ def mission_from_data(data: Any, base: Path | None = None) -> Mission:
         problems += problems_from_pydantic(err)
     if problems or world is None:
         raise ValidationError(problems)
-    return Mission(**dict(meta), world=world)
+    packs = [absolute_spec(spec, base) for spec in meta.packs]
+    return Mission(**{**dict(meta), "packs": packs}, world=world)
 
 
 def mission_path(path: str | Path) -> Path:

@@ -1,5 +1,5 @@
 """``lan2cb validate``: check any input file (world, mission, plan folder, tree, code unit, fleet
-file)."""
+file, behavior pack)."""
 
 from __future__ import annotations
 
@@ -9,7 +9,7 @@ from pathlib import Path
 from .bt import check_structure, check_tree, parse_tree
 from .errors import Problem, ValidationError
 from .files import read_text
-from .mission import Mission, load_mission
+from .mission import Mission, load_mission, mission_path
 from .runtime.folder import is_run_folder
 from .runtime.plan import load_plan
 from .sandbox.gate import gate_problems
@@ -97,14 +97,29 @@ def mission_text(mission: Mission) -> str:
     return f"mission {mission.id!r} ({', '.join(about)}), {world_text(mission.world)}"
 
 
+def _checked_mission(p: Path) -> str:
+    """:func:`mission_text` of a mission whose behavior packs (``packs:``) are also loaded."""
+    from .behaviors.packs import mission_packs
+
+    mission = load_mission(p)
+    text = mission_text(mission)
+    if mission.packs:
+        file = str(mission_path(p))
+        packs = mission_packs(mission.id, mission.packs, entry_points=False, file=file)
+        text += ", packs " + ", ".join(pack.name for pack in packs)
+    return text
+
+
 def validate_path(path: str | Path, against: str | Path | None = None) -> str:
     """Validate ``path`` and return a one-line summary; raise :class:`ValidationError` listing
     every problem (file, field, reason).
 
     ``path`` is a world file, a mission.yaml (checked whole, with the model ``lan2cb run`` uses), a
     mission folder, a plan folder (``plan/``, checked against the mission.yaml of its parent) or a
-    mission folder holding one, a ``bt.json``, a code unit (``.py``) or a fleet file (checked
-    against ``against``, a world file or mission, when given).
+    mission folder holding one, a ``bt.json``, a code unit (``.py`` named as one, see
+    :func:`unit_kind`), a behavior pack (any other ``.py`` file, or a package folder with
+    ``__init__.py`` and no mission.yaml nor plan) or a fleet file (checked against ``against``, a
+    world file or mission, when given).
     """
     p = Path(path)
     if against is not None:
@@ -119,6 +134,8 @@ def validate_path(path: str | Path, against: str | Path | None = None) -> str:
                 ]
             )
         return _validate_fleet(p, Path(against))
+    if is_pack_path(p):
+        return validate_pack(p)
     if p.is_dir():
         return _validate_folder(p)
     if p.suffix == ".json":
@@ -133,8 +150,47 @@ def validate_path(path: str | Path, against: str | Path | None = None) -> str:
     if is_fleet_data(data):
         return _validate_fleet(p, None)
     if is_mission_data(data):
-        return f"ok: {p}: {mission_text(load_mission(p))}"
+        return f"ok: {p}: {_checked_mission(p)}"
     return f"ok: {p}: {world_text(load_world(p))}"
+
+
+def is_pack_path(p: Path) -> bool:
+    """True if ``p`` names a behavior pack: a ``.py`` file not named as a code unit, or a folder
+    with ``__init__.py`` that is not a mission, plan or run folder."""
+    if p.is_dir():
+        return (
+            (p / "__init__.py").is_file()
+            and not (p / "mission.yaml").is_file()
+            and not (p / "plan").is_dir()
+            and not (p / "bt.json").is_file()
+            and not is_run_folder(p)
+        )
+    return p.suffix == ".py" and unit_kind(p) is None
+
+
+def validate_pack(p: Path) -> str:
+    """Load a behavior pack and check every member's docstring (what the knowledge base shows).
+
+    Returns:
+        ``ok: PATH: pack 'patterns' with 2 members (lib.patterns.spiral, lib.patterns.zigzag)``.
+
+    Raises:
+        ValidationError: the pack cannot be loaded (one line), or one problem per missing
+            docstring field.
+    """
+    from .behaviors.doccheck import pack_problems
+    from .behaviors.packs import PackError, load_pack
+
+    try:
+        pack = load_pack(str(p), where=str(p))
+    except PackError as exc:
+        raise ValidationError([Problem("", str(exc))]) from None
+    problems = pack_problems(pack)
+    if problems:
+        raise ValidationError(problems)
+    names = [f"lib.{pack.name}.{name}" for name, _ in pack.members()]
+    count = f"{len(names)} member" + ("" if len(names) == 1 else "s")
+    return f"ok: {p}: pack {pack.name!r} with {count} ({', '.join(names)})"
 
 
 def _validate_unit(p: Path) -> str:
@@ -187,7 +243,7 @@ def _validate_folder(p: Path) -> str:
                 )
             ]
         )
-    return f"ok: {p}: {mission_text(load_mission(p))}"
+    return f"ok: {p}: {_checked_mission(p)}"
 
 
 def _validate_run_folder(root: Path) -> str:

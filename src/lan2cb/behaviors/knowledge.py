@@ -6,7 +6,12 @@ from __future__ import annotations
 import importlib
 import inspect
 import re
+from collections.abc import Sequence
 from types import ModuleType
+from typing import TYPE_CHECKING
+
+if TYPE_CHECKING:
+    from .packs import Pack
 
 SUBLIBRARIES: tuple[tuple[str, str], ...] = (
     ("goals", "Goal generation: where robots should be"),
@@ -73,12 +78,34 @@ def render_member(prefix: str, name: str, obj: object) -> str:
     return "\n".join(lines)
 
 
-def knowledge_base() -> str:
+def pack_line(pack: Pack) -> str:
+    """Where a pack comes from, for its knowledge-base section: ``(pack patterns 0.1)``, or with
+    the distribution it was installed from. No paths: prompts are the same on every machine."""
+    version = f" {pack.version}" if pack.version else ""
+    dist = (
+        pack.source.removeprefix("entry point ") if pack.source.startswith("entry point ") else ""
+    )
+    return f"(pack {pack.name}{version}" + (f", installed from {dist})" if dist else ")")
+
+
+def pack_intro(pack: Pack) -> str:
+    """A pack's module docstring without its first line (that line is the section's title)."""
+    doc = inspect.cleandoc(pack.module.__doc__ or "")
+    return "\n".join(doc.splitlines()[1:]).strip()
+
+
+def _lib_names(packs: Sequence[Pack]) -> list[str]:
+    return [f"lib.{m}" for m, _ in SUBLIBRARIES] + [f"lib.{p.name}" for p in packs]
+
+
+def knowledge_base(packs: Sequence[Pack] = ()) -> str:
     """The meta behavior library as text for the LLM: every public function with its signature and
-    docstring, grouped by sub-library, and what the safety shield does to commands."""
+    docstring, grouped by sub-library, then one section per behavior pack (``lib.<pack>``), and
+    what the safety shield does to commands."""
+    calls = ", ".join(f"{name}.*" for name in _lib_names(packs))
     parts = [
         "# Meta behavior library (`lib`)",
-        "Generated code calls these as lib.goals.*, lib.alloc.*, lib.motion.*, lib.commands.*."
+        f"Generated code calls these as {calls}."
         " Positions are (x, y) tuples in metres, speeds in m/s, angles in radians.",
     ]
     for modname, title in SUBLIBRARIES:
@@ -89,6 +116,14 @@ def knowledge_base() -> str:
         for name, obj in public_members(module):
             parts.append("")
             parts.append(render_member(f"lib.{modname}", name, obj))
+    for pack in packs:
+        parts.append(f"\n## lib.{pack.name}: {pack.title}")
+        parts.append(pack_line(pack))
+        if intro := pack_intro(pack):
+            parts.append(intro)
+        for name, obj in pack.members():
+            parts.append("")
+            parts.append(render_member(f"lib.{pack.name}", name, obj))
     shield = importlib.import_module("lan2cb.behaviors.shield")
     parts.append("\n## The safety shield (not callable: it filters every command)")
     parts.append(inspect.cleandoc(shield.__doc__ or ""))
@@ -139,8 +174,8 @@ def _bare_signature(obj: object) -> str:
     ]
     ret = sig.return_annotation
     text = str(sig.replace(parameters=params, return_annotation=inspect.Signature.empty))
-    if ret is not inspect.Signature.empty and ret != "None":
-        text += f" -> {ret}"
+    if ret is not inspect.Signature.empty and ret is not None and ret != "None":
+        text += f" -> {ret if isinstance(ret, str) else inspect.formatannotation(ret)}"
     return text
 
 
@@ -168,10 +203,13 @@ def render_compact(prefix: str, name: str, obj: object) -> str:
 
 
 def public_methods(cls: type) -> list[tuple[str, object]]:
-    """Public methods and properties of a class, its lan2cb base classes included, by name."""
+    """Public methods of a class by name, those of its base classes from lan2cb or from the
+    class's own top-level package (a pack's) included."""
+    root = cls.__module__.split(".", 1)[0]
     found: dict[str, object] = {}
     for klass in reversed(cls.__mro__):
-        if not klass.__module__.startswith("lan2cb"):
+        module = klass.__module__
+        if not (module.startswith("lan2cb") or module.split(".", 1)[0] == root):
             continue
         for mname, member in vars(klass).items():
             if not mname.startswith("_") and inspect.isfunction(member):
@@ -188,20 +226,34 @@ def _without_units(text: str) -> str:
     return _UNITS.sub("", text.replace("``", ""))
 
 
-def knowledge_base_compact() -> str:
-    """The knowledge base in compact form (same members, shorter text): what code prompts show."""
+def _compact_intro(doc: str) -> str:
+    """A module docstring on one line, without reST roles and double backquotes."""
+    intro = " ".join(inspect.cleandoc(doc).split())
+    return re.sub(r":\w+:`([^`]+)`", r"\1", intro).replace("``", "")
+
+
+def knowledge_base_compact(packs: Sequence[Pack] = ()) -> str:
+    """The knowledge base in compact form (same members, shorter text): what code prompts show.
+
+    Behavior packs (``lib.<pack>``) follow the built-in parts, rendered the same way."""
     parts = [
-        "# Meta behavior library (lib): lib.goals, lib.alloc, lib.motion, lib.commands."
+        f"# Meta behavior library (lib): {', '.join(_lib_names(packs))}."
         " Points are (x, y) tuples in metres, speeds m/s, angles radians."
     ]
     for modname, title in SUBLIBRARIES:
         module = importlib.import_module(f"lan2cb.behaviors.{modname}")
         parts.append(f"\n## lib.{modname}: {title}")
         if module.__doc__:
-            intro = " ".join(inspect.cleandoc(module.__doc__).split())
-            parts.append(re.sub(r":\w+:`([^`]+)`", r"\1", intro).replace("``", ""))
+            parts.append(_compact_intro(module.__doc__))
         for name, obj in public_members(module):
             parts.append(_without_units(render_compact(f"lib.{modname}", name, obj)))
+    for pack in packs:
+        parts.append(f"\n## lib.{pack.name}: {pack.title}")
+        parts.append(pack_line(pack))
+        if intro := pack_intro(pack):
+            parts.append(_compact_intro(intro))
+        for name, obj in pack.members():
+            parts.append(_without_units(render_compact(f"lib.{pack.name}", name, obj)))
     shield = importlib.import_module("lan2cb.behaviors.shield")
     parts.append("\n## Safety shield (filters every command)")
     parts.append(" ".join(inspect.cleandoc(shield.__doc__ or "").split()))

@@ -50,6 +50,8 @@ class Job:
     llm_timeout: float | None = None
     """Longest time of one LLM call, retries included (``--llm-timeout``), seconds (None: the
     provider's default)."""
+    packs: tuple[str, ...] = ()
+    """Behavior packs added to the mission's own (``--pack``)."""
 
 
 def discover(dataset: Path, only: list[str] | tuple[str, ...] = ()) -> list[Path]:
@@ -77,13 +79,14 @@ def discover(dataset: Path, only: list[str] | tuple[str, ...] = ()) -> list[Path
 
 
 def plan_jobs(missions: list[Path], configs: list[Config], runs: int, out: Path,
-              max_wall: float | None = None,
-              llm_timeout: float | None = None) -> list[Job]:  # fmt: skip
+              max_wall: float | None = None, llm_timeout: float | None = None,
+              packs: tuple[str, ...] = ()) -> list[Job]:  # fmt: skip
     """Every (mission, configuration, run) with its run folder ``out/<config>/<mission>/run<k>``
     (``max_wall``: each run's wall-clock limit, seconds; ``llm_timeout``: the longest time of one
-    LLM call, seconds, None for the provider's default)."""
+    LLM call, seconds, None for the provider's default; ``packs``: behavior packs every run adds
+    to its mission's)."""
     return [
-        Job(m, c, k, out / c.name / m.name / f"run{k}", max_wall, llm_timeout)
+        Job(m, c, k, out / c.name / m.name / f"run{k}", max_wall, llm_timeout, tuple(packs))
         for c in configs
         for m in missions
         for k in range(1, runs + 1)
@@ -129,6 +132,7 @@ def run_job(job: Job) -> dict[str, Any]:
         max_wall=job.max_wall,
         force=True,  # the job's own folder: an interrupted or broken earlier attempt is replaced
         source=job.mission,
+        packs=job.packs,
     )
     return summary(job)
 

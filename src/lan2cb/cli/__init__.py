@@ -22,6 +22,9 @@ from . import export  # noqa: F401
 
 # isort: split
 from . import fleet  # noqa: F401
+
+# isort: split
+from . import packs  # noqa: F401
 from .common import EXIT_BAD_INPUT, EXIT_FAILED, EXIT_INTERRUPTED, EXIT_OK, app, fail_bad_input
 
 __all__ = ["EXIT_BAD_INPUT", "EXIT_FAILED", "EXIT_INTERRUPTED", "EXIT_OK", "app", "fail_bad_input"]

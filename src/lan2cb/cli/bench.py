@@ -21,11 +21,13 @@ from .common import (
     EXIT_OK,
     LLM_TIMEOUT_HELP,
     MAX_WALL_HELP,
+    PACK_HELP,
     _out,
     _stop_signals,
     _wall_limit,
     app,
     check_llm_timeout,
+    check_packs,
     fail_bad_input,
 )
 
@@ -72,6 +74,10 @@ def bench(
         float | None,
         typer.Option("--max-wall", min=0, metavar="SECONDS", help=MAX_WALL_HELP + " Per run."),
     ] = None,
+    pack: Annotated[
+        list[str] | None,
+        typer.Option("--pack", metavar="MODULE_OR_PATH", help=PACK_HELP),
+    ] = None,
 ) -> None:
     """Benchmark missions x runs x configurations; writes bench.json, bench.md and index.html."""
     from ..bench.runner import Config, config_dicts, discover, execute_jobs, plan_jobs
@@ -106,7 +112,7 @@ def bench(
             Config(chosen, t, f, base_url) for t in choices[template] for f in choices[faithful]
         ]
         job_list = plan_jobs(missions, configs, runs, out, _wall_limit(max_wall, manual=False),
-                             llm_timeout=llm_timeout)  # fmt: skip
+                             llm_timeout=llm_timeout, packs=tuple(check_packs(pack)))  # fmt: skip
         ctx.with_resource(RunLock(out, "benchmark"))  # one benchmark per output folder at a time
         stop = _stop_signals(ctx)
         label = chosen or "the reference responses (fixtures, not a model's score)"

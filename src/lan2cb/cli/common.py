@@ -178,3 +178,21 @@ def check_llm_timeout(value: float) -> None:
     """Refuse an ``--llm-timeout`` that is not a positive number of seconds."""
     if not value > 0:
         raise Lan2cbError(f"--llm-timeout must be more than 0 seconds, got {value:g}")
+
+
+PACK_HELP = (
+    "A behavior pack (a .py file, a package folder or a module name) whose members units call as "
+    "lib.<pack>.<member>; repeatable. Added to the mission's packs: and the installed ones."
+)
+
+
+def check_packs(specs: list[str] | None) -> list[str]:
+    """The ``--pack`` values, each loaded once to check it (a :class:`PackError` names the bad
+    one); relative paths are made absolute, since runs may start elsewhere."""
+    from ..behaviors.packs import absolute_spec, load_pack
+
+    out = []
+    for spec in specs or []:
+        load_pack(spec)
+        out.append(absolute_spec(spec, None))
+    return out

@@ -24,6 +24,7 @@ from .common import (
     EXIT_OK,
     LLM_TIMEOUT_HELP,
     MAX_WALL_HELP,
+    PACK_HELP,
     _default_out,
     _err,
     _given,
@@ -34,6 +35,7 @@ from .common import (
     _wall_limit,
     app,
     check_llm_timeout,
+    check_packs,
     fail_bad_input,
 )
 
@@ -128,6 +130,10 @@ def run(
             help="With --fleet: DDS over 127.0.0.1 only (the fleet is on this machine).",
         ),
     ] = False,
+    pack: Annotated[
+        list[str] | None,
+        typer.Option("--pack", metavar="MODULE_OR_PATH", help=PACK_HELP),
+    ] = None,
 ) -> None:
     """Run a mission: with an LLM, with its reference responses when no LLM is configured, or its
     hand-written plan; writes a run folder."""
@@ -157,6 +163,7 @@ def run(
             meta, root = _load_mission_arg(mission, world)
         target = out or _default_out(meta.id)
         check_run_folder(target, force=force)
+        packs = check_packs(pack)
         if loopback and fleet is None:
             raise Lan2cbError("--loopback is only for --fleet (DDS on this machine)")
         plant = _connect(fleet, meta, loopback, console, stop) if fleet is not None else None
@@ -175,7 +182,7 @@ def run(
             runner = lambda tick: run_plan_folder(  # noqa: E731
                 root, target, seed=seed, gif=gif, max_time=max_time,
                 condition_every=condition_every, on_tick=tick, max_wall=wall, force=force,
-                stop=stop, plant=plant,
+                stop=stop, plant=plant, packs=packs,
             )  # fmt: skip
         else:
             if chosen is None:
@@ -209,7 +216,7 @@ def run(
             runner = lambda tick: run_mission(  # noqa: E731
                 meta, provider, target, options=options, oracle=oracle, seed=seed, gif=gif,
                 max_time=max_time, max_wall=wall, on_tick=tick, force=force, stop=stop,
-                source=root, plant=plant,
+                source=root, plant=plant, packs=packs,
             )  # fmt: skip
         try:
             with _progress(console) as progress:

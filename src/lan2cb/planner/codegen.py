@@ -119,7 +119,7 @@ class CodeGenerator:
         # with prefix caching reuse it): contract, allowed Python, state reference, library
         common = {"state_reference": state_reference(), "allowed_python": allowed_python()}
         self.system = dialogue.prompts.render(
-            "code_system", knowledge_base=knowledge_base_compact(), **common
+            "code_system", knowledge_base=knowledge_base_compact(sandbox.packs), **common
         )
         self.system_conditions = dialogue.prompts.render("code_system", knowledge_base="", **common)
 

@@ -7,7 +7,7 @@ the planning with the stop reason ``interrupted``; the run folder is written as 
 
 from __future__ import annotations
 
-from collections.abc import Callable
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
@@ -163,12 +163,14 @@ def run_mission(
     stop: StopRequest | None = None,
     source: Path | None = None,
     plant: Plant | None = None,
+    packs: Sequence[str] = (),
 ) -> tuple[RunOutcome | None, dict[str, Any]]:
     """Run ``mission`` with the LLM pipeline into the run folder ``out`` (``max_wall``: the
     executive's wall-clock limit, seconds; ``force``: replace an earlier run in ``out``;
     ``stop``: the stop request SIGINT/SIGTERM go to, default one of its own; ``source``: the
     mission's folder, recorded for running it again; ``plant``: a ROS 2 fleet to drive instead
-    of the simulator; see :func:`..runtime.runfolder.execute`)."""
+    of the simulator; ``packs``: behavior packs added to the mission's own; see
+    :func:`..runtime.runfolder.execute`)."""
     opts = options or PipelineOptions()
     if plant is not None:  # plan for the positions the fleet measured
         mission = mission.model_copy(update={"world": plant.world})
@@ -191,6 +193,7 @@ def run_mission(
             mission, _setup(mission, provider, opts, meter, stats, seed, assumptions, active),
             out, seed=seed, gif=gif, max_time=max_time, max_wall=max_wall, on_tick=on_tick,
             config=config, finalize=finalize, force=force, stop=active, source=source, plant=plant,
+            packs=packs,
         )  # fmt: skip
 
 

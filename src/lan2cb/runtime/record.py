@@ -17,6 +17,8 @@ EMPTY_LLM: dict[str, Any] = {
 def mission_to_data(mission: Mission) -> dict[str, Any]:
     """The mission as plain data with its world inline."""
     data = mission.model_dump(mode="json", exclude={"world"}, exclude_none=True)
+    if not data.get("packs"):
+        data.pop("packs", None)
     data["world"] = world_to_data(mission.world)
     return data
 

@@ -11,6 +11,7 @@ from typing import Any
 
 import numpy as np
 
+from ..behaviors.packs import check_recorded
 from ..bt import Node, tree_from_data
 from ..errors import Problem, ValidationError
 from ..mission import load_mission
@@ -130,6 +131,7 @@ def _replay(
         raise ValidationError(
             [Problem("", "the session log has no run_start event", str(files.session))]
         )
+    check_recorded(config.get("packs") or [], str(files.root))
     if config.get("mode") == "llm" and llm_replay is not None:
         outcome, record = llm_replay(files.root, target, gif)
         return _compare(files, target, outcome, record, config.get("plant"))

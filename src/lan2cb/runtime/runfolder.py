@@ -17,13 +17,14 @@ from __future__ import annotations
 
 import json
 import os
-from collections.abc import Callable
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
 import yaml
 
+from ..behaviors.packs import Pack, absolute_spec, mission_packs
 from ..bt import Node, tree_from_data
 from ..errors import Interrupted, Lan2cbError, Problem, ValidationError
 from ..mission import Mission, load_mission, mission_path
@@ -100,6 +101,7 @@ def execute(
     stop: StopRequest | None = None,
     source: Path | None = None,
     plant: Plant | None = None,
+    packs: Sequence[str] = (),
 ) -> tuple[RunOutcome | None, dict[str, Any]]:
     """Run a mission into the run folder ``out``; returns the outcome (None if setup failed) and
     the result record.
@@ -114,8 +116,11 @@ def execute(
     the run can be run again with its reference responses and oracle. ``plant``: what the
     executive drives instead of a new simulator (a ROS 2 fleet); its ``world`` (the measured
     positions) replaces the mission's, and its ``description`` is recorded in the config.
+    ``packs``: behavior packs (``--pack``) added to the mission's own; every pack the run uses
+    (those, the mission's and the installed ones) is recorded in the config and ``result.json``.
 
     Raises:
+        PackError: a pack cannot be loaded (nothing is written).
         RunFolderError: ``out`` is not empty (without ``force``), not safe to replace, or used by
             another run.
     """
@@ -123,10 +128,22 @@ def execute(
     if plant is not None:
         mission = mission.model_copy(update={"world": plant.world})
         config["plant"] = getattr(plant, "description", type(plant).__name__)
+    mission = with_packs(mission, packs)
+    loaded = mission_packs(mission.id, mission.packs)
+    if loaded:
+        config["packs"] = [p.to_data() for p in loaded]
     with stop_on_signals(stop) as active, claim_run_folder(out, force=force):
         return _execute(mission, setup, RunFiles(out), active, seed=seed, gif=gif,
                         condition_every=condition_every, max_time=max_time, max_wall=max_wall,
-                        on_tick=on_tick, config=config, finalize=finalize, plant=plant)  # fmt: skip
+                        on_tick=on_tick, config=config, finalize=finalize, plant=plant,
+                        packs=loaded)  # fmt: skip
+
+
+def with_packs(mission: Mission, packs: Sequence[str]) -> Mission:
+    """``mission`` with the extra packs (``--pack``: paths made absolute) after its own."""
+    extra = [absolute_spec(s, None) for s in packs]
+    extra = [s for s in extra if s not in mission.packs]
+    return mission.model_copy(update={"packs": [*mission.packs, *extra]}) if extra else mission
 
 
 def _execute(
@@ -144,6 +161,7 @@ def _execute(
     config: dict[str, Any],
     finalize: Callable[[RunOutcome | None, dict[str, Any]], None] | None,
     plant: Plant | None = None,
+    packs: Sequence[Pack] = (),
 ) -> tuple[RunOutcome | None, dict[str, Any]]:
     """:func:`execute` in a claimed folder."""
     outcome: RunOutcome | None = None
@@ -154,7 +172,7 @@ def _execute(
         )
         log.write("config", seed=seed, condition_every=condition_every, max_time=max_time,
                   max_wall=max_wall, **config)  # fmt: skip
-        with Sandbox(mission.world, call_budget_s=CALL_BUDGET_S) as sandbox:
+        with Sandbox(mission.world, call_budget_s=CALL_BUDGET_S, packs=packs) as sandbox:
             reason = message = ""
             try:
                 stop.check("before planning")
@@ -187,6 +205,8 @@ def _execute(
                 sandbox.close(wait=False)  # stopping: no need to wait for the worker's own exit
         # the sandbox worker has stopped: the verdict, the GIF and the report need none
         record["source"] = config.get("source")
+        if packs:
+            record["packs"] = [p.to_data() for p in packs]
         if finalize is not None:
             finalize(outcome, record)
     _write_record(files, record)

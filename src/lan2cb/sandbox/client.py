@@ -34,9 +34,11 @@ import json
 import logging
 import time
 import weakref
+from collections.abc import Sequence
 from dataclasses import dataclass, field
 from typing import Any
 
+from ..behaviors.packs import Pack, pack_specs
 from ..world import World, world_to_data
 from .gate import PARAMETERS, GateError, GateProblem, check_unit
 from .process import SandboxError, WorkerProcess, WorkerStalled
@@ -97,6 +99,8 @@ class Sandbox:
         python: interpreter for the worker (default: the current one).
         namespaces: also start the worker in fresh namespaces with bubblewrap where it works here
             (no network, private IPC and PID); without bwrap the other layers still apply.
+        packs: behavior packs (:func:`lan2cb.behaviors.packs.resolve_packs`): each is imported
+            again in the worker from its file and appears to units as ``lib.<name>``.
 
     Attributes:
         hardening: what protects the worker (a layer that could not be applied is also logged
@@ -107,6 +111,13 @@ class Sandbox:
             "Timeout", "crash" or "protocol" for a worker that had to be killed).
         restarts: how many times the worker was killed and restarted.
         ticks: number of :meth:`tick` calls so far.
+        packs: the behavior packs ``lib`` offers, as given.
+
+    Raises:
+        PackError: a pack with a reserved or repeated name, or a member that is not the pack's
+            own (checked here before the worker starts).
+        SandboxError: bad budgets, or the worker failed to start (also when it could not
+            import a pack: the message names it).
 
     Example:
         with Sandbox(world) as sb: sb.load("t1", "trigger", code); sb.tick(dynamic, ["t1"])
@@ -114,7 +125,8 @@ class Sandbox:
 
     def __init__(self, world: World, *, call_budget_s: float = 0.05, tick_budget_s: float = 0.5,
                  tick_deadline_s: float = 1.0, memory_limit_mb: int = 1024,
-                 python: str | None = None, namespaces: bool = False) -> None:  # fmt: skip
+                 python: str | None = None, namespaces: bool = False,
+                 packs: Sequence[Pack] = ()) -> None:  # fmt: skip
         budgets = (call_budget_s, tick_budget_s, tick_deadline_s)
         if not (all(0 < b < float("inf") for b in budgets) and memory_limit_mb >= 128):
             raise SandboxError("budgets must be > 0 s and the memory limit at least 128 MiB")
@@ -123,18 +135,24 @@ class Sandbox:
         self.tick_deadline_s = float(tick_deadline_s)
         self.batch_deadline_s = self.tick_deadline_s + BATCH_DEADLINE_BUDGETS * self.tick_budget_s
         self.memory_limit_mb = int(memory_limit_mb)
+        self.packs = tuple(packs)
+        if self.packs:
+            from .packlib import pack_namespaces  # the same checks the worker makes
+
+            pack_namespaces(self.packs)
         self.faults: list[Fault] = []
         self.restarts = 0
         self.ticks = 0
         self._robot_ids = frozenset(r.id for r in world.robots)
         self._init = {"op": "init", "world": world_to_data(world),
                       "call_budget_s": self.call_budget_s, "tick_budget_s": self.tick_budget_s,
-                      "memory_limit_mb": int(memory_limit_mb)}  # fmt: skip
+                      "memory_limit_mb": int(memory_limit_mb),
+                      "packs": pack_specs(self.packs)}  # fmt: skip
         self._python = python
         self._units: dict[str, _Record] = {}
         self._times: dict[str, float] = {}
         self._namespaces = bool(namespaces)
-        self._proc: WorkerProcess | None = WorkerProcess(self._init, python, self._namespaces)
+        self._proc: WorkerProcess | None = _start(self._init, python, self._namespaces)
         self._finalizer = weakref.finalize(self, _kill, self._proc)
         self.hardening: dict[str, Any] = dict(self._proc.report)
         if self._proc.startup_stderr.strip():  # the worker's loud warnings, relayed once
@@ -417,7 +435,7 @@ class Sandbox:
                 self._proc = None
             for record in self._units.values():
                 record.loaded = False
-            proc = WorkerProcess(self._init, self._python, self._namespaces)
+            proc = _start(self._init, self._python, self._namespaces)
             self._proc = proc
             self._finalizer = weakref.finalize(self, _kill, proc)
             current = ""
@@ -552,6 +570,19 @@ _LOG = logging.getLogger("lan2cb.sandbox")
 
 def _kill(proc: WorkerProcess) -> None:
     proc.kill()
+
+
+def _start(init: dict[str, Any], python: str | None, namespaces: bool) -> WorkerProcess:
+    """A started worker; :class:`SandboxError` naming the pack when it could not import one
+    (its ``ready`` report then holds only ``pack_error``, see :func:`.worker.main`)."""
+    proc = WorkerProcess(init, python, namespaces)
+    problem = proc.report.get("pack_error")
+    if problem is not None:
+        proc.kill()
+        raise SandboxError(
+            f"the sandbox worker could not load a behavior pack: {str(problem)[:MAX_REPORTED_CHARS]}"
+        )
+    return proc
 
 
 def _hard_message(stop: WorkerStalled, deadline_s: float) -> str:

@@ -16,6 +16,9 @@ a catchable builtin or a library error (else the nearest such base class), no ``
 only plain values in ``args``, no ``__cause__`` or ``__context__``, and no traceback frames of the
 library (the frame of the wrapper that raised it is the only one besides the unit's own).
 
+Behavior packs (``lib.<pack>``, :mod:`.packlib`) get the same treatment; instances of a pack's own
+classes are proxied like library objects.
+
 Nothing a unit can reach is shared mutable state: the proxies and views cannot be changed, the
 world the library sees is frozen (:class:`.snapshot.FrozenWorld`), the cached planners answer
 queries without changing anything (their roadmaps are frozen) and the cached commands are frozen.
@@ -27,7 +30,7 @@ import builtins
 import functools
 import importlib
 import inspect
-from collections.abc import Callable
+from collections.abc import Callable, Sequence
 from dataclasses import fields, is_dataclass
 from itertools import chain
 from typing import Any
@@ -37,6 +40,7 @@ import pydantic_core
 from pydantic import BaseModel
 
 from ..behaviors.knowledge import SUBLIBRARIES, public_members
+from ..behaviors.packs import MODULE_PREFIX as PACK_MODULE_PREFIX
 from ..errors import AllocationError, CommandError, Lan2cbError, NoPathError, UnknownIdError
 from ..world.model import Obstacle, Region, Shaped, World
 from .allowed import CATCHABLE_EXCEPTIONS, math_members
@@ -392,8 +396,12 @@ class LibObject:
 
 
 def _read(obj: Any, name: str) -> Any:
-    """Attribute ``name`` of a library object as generated code sees it."""
+    """Attribute ``name`` of a library (or pack) object as generated code sees it."""
     value = getattr(obj, name)
+    if type(obj).__module__.startswith(PACK_MODULE_PREFIX):
+        from .packlib import pack_attribute  # imported by the worker before it is hardened
+
+        return pack_attribute(obj, name, value)
     if callable(value):
         return LibFunction(f"{type(obj).__name__}.{name}", value)
     return sanitize(value)
@@ -413,11 +421,11 @@ def visible_names(cls: type) -> frozenset[str]:
     """The attribute names generated code may read on a library object of type ``cls``.
 
     Args:
-        cls: a class defined in a ``lan2cb`` module.
+        cls: a class defined in a ``lan2cb`` module (or a pack's).
 
     Returns:
         Its dataclass or pydantic fields, plus public functions and properties defined by lan2cb
-        classes in its MRO (never pydantic's or object's own methods).
+        (or pack) classes in its MRO (never pydantic's or object's own methods).
 
     Example:
         names = visible_names(Waypoint)  # {'x', 'y', 'max_speed', 'point'}
@@ -428,7 +436,7 @@ def visible_names(cls: type) -> frozenset[str]:
     if issubclass(cls, BaseModel):
         names.update(cls.model_fields)
     for base in cls.__mro__:
-        if not base.__module__.startswith("lan2cb."):
+        if not base.__module__.startswith(("lan2cb.", PACK_MODULE_PREFIX)):
             continue
         for name, value in vars(base).items():
             if name.startswith(("_", "model_")):
@@ -513,11 +521,18 @@ def _category(t: type) -> int:
 
 def _proxied(t: type) -> bool:
     """Whether values of type ``t`` are handed out as :class:`LibObject` proxies: objects of the
-    behavior library (waypoints, assignments, planners, commands), but never classes,
-    exceptions, or pydantic models other than the (frozen) commands."""
-    if not t.__module__.startswith("lan2cb.behaviors.") or issubclass(t, BaseException | type):
+    behavior library (waypoints, assignments, planners, commands) and of packs' own classes, but
+    never classes, exceptions, or pydantic models other than the (frozen) commands (nor, for
+    packs, subclasses of data types: a pack's named tuple is a tuple)."""
+    module = t.__module__
+    if module.startswith(PACK_MODULE_PREFIX):
+        return not issubclass(t, BaseException | type | BaseModel | _DATA_TYPES)
+    if not module.startswith("lan2cb.behaviors.") or issubclass(t, BaseException | type):
         return False
-    return not issubclass(t, BaseModel) or t.__module__ == _COMMANDS_MODULE
+    return not issubclass(t, BaseModel) or module == _COMMANDS_MODULE
+
+
+_DATA_TYPES = tuple | list | dict | set | frozenset | int | float | str
 
 
 _COMMANDS_MODULE = "lan2cb.behaviors.commands"
@@ -652,11 +667,19 @@ def _plain_point(value: Any) -> bool:
     return type(value) is tuple and all(type(v) in _PLAIN_TYPES for v in value)
 
 
-def build_lib() -> tuple[Namespace, dict[str, str]]:
+def build_lib(packs: Sequence[Any] = ()) -> tuple[Namespace, dict[str, str]]:
     """Build ``lib`` from the behavior library (imported here, before the worker is hardened).
+
+    Args:
+        packs: behavior packs, as ``Pack``-like objects (``.name``, ``.module``) or
+            ``(name, module)`` pairs: each becomes ``lib.<name>`` (:mod:`.packlib`).
 
     Returns:
         (the ``lib`` namespace, {sub-library name: import error text} for parts that failed).
+
+    Raises:
+        PackError: a pack with a reserved or repeated name, or a member that is not its own
+            (:func:`.packlib.pack_members`).
 
     Example:
         lib, errors = build_lib()
@@ -684,6 +707,10 @@ def build_lib() -> tuple[Namespace, dict[str, str]]:
                 members[name] = sanitize(obj)
         parts[modname] = make_namespace(title, members)
     parts["math"] = math_namespace("lib.math")
+    if packs:
+        from .packlib import pack_namespaces
+
+        parts.update(pack_namespaces(packs))
     return make_namespace("lib", parts), errors
 
 

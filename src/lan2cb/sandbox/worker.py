@@ -6,7 +6,8 @@ working directory and only its pipes (plus the progress board) open. In order, i
 1. imports everything it will need (json, numpy, shapely, pydantic, the behavior library);
 2. moves its protocol pipes to private descriptors (stdout then goes to stderr, so a stray print
    can never corrupt the protocol) and reads the ``init`` message with the trusted world;
-3. builds the static scene and ``lib``, warms up lazy caches;
+3. imports the behavior packs the message names (:func:`lan2cb.behaviors.packs.import_pack_file`),
+   builds the static scene and ``lib`` (with ``lib.<pack>`` for each), warms up lazy caches;
 4. hardens itself (:func:`lan2cb.sandbox.harden.harden`) and answers ``ready`` with the report;
 5. only then compiles and runs generated code, one JSON message at a time, until stdin closes.
 """
@@ -25,10 +26,12 @@ from typing import Any
 import numpy  # noqa: F401  (imported before hardening)
 import shapely  # noqa: F401
 
+from ..behaviors.packs import PackError, import_pack_file
 from ..world import world_from_data
 from .gate import GateError
 from .harden import harden
 from .library import build_lib
+from .packlib import pack_namespaces  # noqa: F401  (imported before hardening)
 from .protocol import PROGRESS_SIZE, clean_text, decode, encode, encode_strict, exception_text
 from .snapshot import Scene, StateView
 from .units import (
@@ -71,8 +74,11 @@ class Worker:
     """The worker's state: scene, ``lib``, units; :meth:`handle` answers one message.
 
     Args:
-        init: the ``init`` message (world, budget).
+        init: the ``init`` message (world, budgets, packs: ``[{"name", "origin", "package"}]``).
         progress: the progress board.
+
+    Raises:
+        PackError: a pack cannot be imported or offers a member that is not its own.
 
     Example:
         reply = Worker(init, Progress(-1)).handle({"op": "memory", "id": "t1"})
@@ -82,7 +88,10 @@ class Worker:
         self.progress = progress
         self.world = world_from_data(init["world"])
         self.scene = Scene(self.world)
-        self.lib, self.lib_errors = build_lib()
+        packs = [(str(spec["name"]), import_pack_file(str(spec["name"]), str(spec["origin"]),
+                                                      bool(spec["package"])))
+                 for spec in init.get("packs") or ()]  # fmt: skip
+        self.lib, self.lib_errors = build_lib(packs)
         self.call_budget_s = float(init.get("call_budget_s", 0.05))
         self.tick_budget_s = float(init.get("tick_budget_s", 0.5))
         self.timer = Timer(self.call_budget_s, self.tick_budget_s)
@@ -253,7 +262,11 @@ def main(argv: list[str] | None = None) -> int:
     reader = os.fdopen(in_fd, "rb")
     progress = Progress(args.progress_fd)
     init = decode(reader.readline())
-    worker = Worker(init, progress)
+    try:
+        worker = Worker(init, progress)
+    except PackError as exc:  # reported in place of the hardening report: the host stops
+        _write_all(out_fd, encode({"ready": {"pack_error": clean_text(str(exc))[:2000]}}))
+        return 3
     report = harden(int(init.get("memory_limit_mb", 1024)))
     report["lib_errors"] = worker.lib_errors
     _write_all(out_fd, encode({"ready": report}))
