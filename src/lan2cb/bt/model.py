@@ -11,7 +11,9 @@ fields (``constraints``, ``trigger_condition``, ``finish_condition``, ``hints``)
 strings, joined with ``"; "``, and are always stored as one string; ``node_type``, ``status`` and
 ``action_type`` are matched ignoring case (and ``-``/space for ``_`` in action types). Ids (``idx``,
 ``robot_ids``, ``object_ids``, ``region_ids``) are :data:`Id` values: integers, or digit strings such
-as ``"2"``; ``true`` is not robot 1 and ``2.0`` is not an id.
+as ``"2"``; ``true`` is not robot 1 and ``2.0`` is not an id. A list of ids (:data:`IdList`) may also
+be written as a range text (``"0-999"``, ``"0-9, 12, 20-29"``) or a list mixing ids and range texts
+(``[0, "2-5", 9]``); it is stored as the plain list of ids (``""`` is the empty list, like ``null``).
 """
 
 from __future__ import annotations
@@ -20,13 +22,91 @@ import json
 from collections.abc import Iterator
 from typing import Annotated, Any, Literal
 
-from pydantic import BaseModel, BeforeValidator, ConfigDict, Field, ValidationInfo, field_validator
+from pydantic import (
+    BaseModel,
+    BeforeValidator,
+    ConfigDict,
+    Field,
+    ValidationInfo,
+    WithJsonSchema,
+    field_validator,
+)
 
-from ..jsontext import integer_id
+from ..idranges import MAX_RANGE_IDS, IdRangeError, parse_ids
+from ..jsontext import integer_id, reply_error
 from ..world.model import Point
 
 Id = Annotated[int, BeforeValidator(integer_id)]
 """An id in a tree: a JSON integer or a digit string (see :func:`lan2cb.jsontext.integer_id`)."""
+
+
+def expand_ranges(value: Any) -> Any:
+    """``value`` with its range texts expanded: ``"0-3, 7"`` and ``[0, "2-3", 7]`` become
+    ``[0, 1, 2, 3, 7]``; a value without a range text is returned unchanged (digit strings and
+    other items of a list are kept for the list validation).
+
+    Args:
+        value: the parsed JSON value of an id list.
+
+    Returns:
+        The list the range texts stand for, or ``value`` itself.
+
+    Raises:
+        IdRangeError: a text that is not an id range, or ranges standing for more than
+            :data:`~lan2cb.idranges.MAX_RANGE_IDS` ids in all.
+
+    Example:
+        expand_ranges([0, "2-3"])  # -> [0, 2, 3]
+    """
+    if not isinstance(value, list):
+        ids = parse_ids(value)
+        return value if ids is None else ids
+    if parse_ids([v for v in value if isinstance(v, str)]) is None:
+        return value  # no range text: validated as a plain list
+    out: list[Any] = []
+    for v in value:  # one text at a time, so many long ranges stop at the limit
+        part = parse_ids(v) if isinstance(v, str) else None
+        out.extend([v] if part is None else part)
+        if len(out) > MAX_RANGE_IDS:
+            raise IdRangeError(f"the ranges stand for more than {MAX_RANGE_IDS} ids")
+    return out
+
+
+def expand_ids(value: Any) -> Any:
+    """:func:`expand_ranges` as a pydantic before validator of a list of ids.
+
+    Args:
+        value: the parsed JSON value of the field.
+
+    Returns:
+        The list of ids the range texts stand for, or ``value`` itself.
+
+    Raises:
+        PydanticCustomError: a text that is not an id range; the one-line message shows the
+            accepted form (``'0-x' is not an id range: write ids and ranges like "0-9, 12"``).
+
+    Example:
+        expand_ids("0-2")  # -> [0, 1, 2]
+    """
+    try:
+        return expand_ranges(value)
+    except IdRangeError as err:
+        raise reply_error(str(err)) from None
+
+
+ID_LIST_SCHEMA: dict[str, Any] = {
+    "anyOf": [
+        {"type": "array", "items": {"anyOf": [{"type": "integer"}, {"type": "string"}]}},
+        {"type": "string"},
+    ],
+    "examples": [[0, 1, 2], "0-999", "0-9, 12, 20-29", [0, "2-5", 9]],
+}
+"""The JSON Schema of an :data:`IdList`: a list of ids (or digit strings, or range texts) or one
+range text."""
+
+IdList = Annotated[list[Id], BeforeValidator(expand_ids), WithJsonSchema(ID_LIST_SCHEMA)]
+"""A list of ids in a reply: a list of :data:`Id`, a range text (``"0-999"``), or a list mixing ids
+and range texts; validated as the plain list of ids."""
 
 NodeType = Literal["Parallel", "Sequence", "Action"]
 Status = Literal["Idle", "Running", "Success", "Failure"]
@@ -41,18 +121,23 @@ FINISHED: frozenset[str] = frozenset({"Success", "Failure"})
 ACTION_FIELDS: tuple[str, ...] = ("action_type", "robot_ids", "object_ids", "region_ids", "points")
 _TEXT_FIELDS = ("constraints", "trigger_condition", "finish_condition", "hints")
 _LIST_FIELDS = ("children", "robot_ids", "object_ids", "region_ids", "points")
+_ID_FIELDS = ("robot_ids", "object_ids", "region_ids")
 
 __all__ = [
     "ACTION_FIELDS",
     "ACTION_TYPES",
     "FINISHED",
+    "ID_LIST_SCHEMA",
     "NODE_TYPES",
     "STATUSES",
     "ActionType",
     "Id",
+    "IdList",
     "Node",
     "NodeType",
     "Status",
+    "expand_ids",
+    "expand_ranges",
     "tree_json_schema",
 ]
 
@@ -121,13 +206,13 @@ class Node(BaseModel):
         validate_default=True,
         description="Action nodes only: visit_points | follow_targets | herd.",
     )
-    robot_ids: list[Id] = Field(
+    robot_ids: IdList = Field(
         default_factory=list, description="Action nodes only: ids of the robots it controls."
     )
-    object_ids: list[Id] = Field(
+    object_ids: IdList = Field(
         default_factory=list, description="Action nodes only: ids of the related objects."
     )
-    region_ids: list[Id] = Field(
+    region_ids: IdList = Field(
         default_factory=list, description="Action nodes only: ids of the related regions."
     )
     points: list[Point] = Field(
@@ -157,8 +242,12 @@ class Node(BaseModel):
 
     @field_validator(*_LIST_FIELDS, mode="before")
     @classmethod
-    def _none_list(cls, v: Any) -> Any:
-        return [] if v is None else v
+    def _none_list(cls, v: Any, info: ValidationInfo) -> Any:
+        if v is None:
+            return []
+        if info.field_name in _ID_FIELDS and isinstance(v, str) and not v.strip():
+            return []  # an empty range text
+        return v
 
     @field_validator("action_type", mode="before")
     @classmethod

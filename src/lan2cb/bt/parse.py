@@ -2,7 +2,8 @@
 
 Every failure is a :class:`~lan2cb.errors.ValidationError` whose problems name the field path from
 the root node (``children[1].children[0].action_type``) or, for broken JSON, the line and column in
-the text with a short excerpt. Bad input never produces a traceback.
+the text with a short excerpt. Bad input never produces a traceback. Id lists may be range texts
+(``"robot_ids": "0-999"``, see :data:`~lan2cb.bt.model.IdList`); trees keep plain lists.
 """
 
 from __future__ import annotations

@@ -1,11 +1,15 @@
 """Behavior trees as text: an indented outline, a Mermaid flowchart and a Graphviz DOT graph.
 
 Statuses are coloured the same way everywhere: Idle grey, Running blue, Success green, Failure red
-(:data:`STATUS_COLORS`).
+(:data:`STATUS_COLORS`). Long id lists are written as range texts (``robots [0-999]``, see
+:func:`compact_ids`); short ones as they are.
 """
 
 from __future__ import annotations
 
+from collections.abc import Iterable
+
+from ..idranges import format_ids
 from .model import STATUSES, Node
 
 STATUS_COLORS: dict[str, tuple[str, str]] = {
@@ -18,7 +22,50 @@ STATUS_COLORS: dict[str, tuple[str, str]] = {
 
 _MAX_POINTS = 4
 
-__all__ = ["STATUS_COLORS", "render_dot", "render_mermaid", "render_text"]
+LONG_IDS = 8
+"""An id list longer than this, with a run of at least 3 consecutive ids, is shown as a range
+text; shorter lists are shown as they are (so the prompts of small teams do not change)."""
+
+__all__ = [
+    "LONG_IDS",
+    "STATUS_COLORS",
+    "compact_ids",
+    "ids_text",
+    "render_dot",
+    "render_mermaid",
+    "render_text",
+]
+
+
+def compact_ids(ids: Iterable[int]) -> list[int] | str:
+    """The ids as prompts show them: a range text (:func:`lan2cb.idranges.format_ids`) when the
+    list has more than :data:`LONG_IDS` ids and a run of 3 or more consecutive ones, else the list.
+
+    Every reply format reads both forms back (:func:`lan2cb.idranges.parse_ids`), in order.
+
+    Args:
+        ids: the ids, in their order.
+
+    Returns:
+        ``"0-999"`` / ``"0-9, 12, 20-29"``, or the ids as a new list.
+
+    Example:
+        compact_ids(range(1000))  # -> "0-999" ; compact_ids([0, 1, 2])  # -> [0, 1, 2]
+    """
+    items = list(ids)
+    if len(items) > LONG_IDS and all(
+        isinstance(i, int) and not isinstance(i, bool) and i >= 0 for i in items
+    ):
+        text = format_ids(items)
+        if "-" in text:
+            return text
+    return items
+
+
+def ids_text(ids: Iterable[int]) -> str:
+    """The ids of :func:`compact_ids` as text: ``"0-999"``, or ``"0, 1, 2"`` for a short list."""
+    value = compact_ids(ids)
+    return value if isinstance(value, str) else ", ".join(str(i) for i in value)
 
 
 def _points_text(points: list[tuple[float, float]]) -> str:
@@ -35,7 +82,7 @@ def _action_details(node: Node) -> str:
         ("regions", node.region_ids),
     ):
         if ids:
-            parts.append(f"{name} [{', '.join(str(i) for i in ids)}]")
+            parts.append(f"{name} [{ids_text(ids)}]")
     if node.points:
         parts.append(f"points {_points_text(node.points)}")
     return ", ".join(parts)
@@ -50,7 +97,8 @@ def render_text(tree: Node, details: bool = False, indent: int = 2) -> str:
     """An indented outline of the tree, one line per node, with statuses.
 
     Composite lines read ``[1] Sequence 'mission' (Running)``; action lines add the action type and
-    their ids: ``[3] Action visit_points 'visit regions' (Idle): robots [0, 1], regions [0]``.
+    their ids: ``[3] Action visit_points 'visit regions' (Idle): robots [0, 1], regions [0]``; a
+    long id list is a range text (``robots [0-999]``, :func:`compact_ids`).
 
     Args:
         tree: the root node.

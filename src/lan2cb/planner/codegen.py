@@ -15,6 +15,7 @@ from typing import Any
 
 from ..behaviors.knowledge import knowledge_base_compact
 from ..bt import Node, render_text
+from ..bt.render import compact_ids
 from ..errors import Lan2cbError
 from ..llm import Message, Request
 from ..prompts import describe_now, state_reference
@@ -32,7 +33,11 @@ _DEF = re.compile(r"^def\s+(execute|trigger|finished|mission_finished)\s*\(", re
 KIND_ORDER = ("execute", "trigger", "finished", "mission_finished")
 NODE_FIELDS = ("idx", "action_type", "robot_ids", "object_ids", "region_ids", "points")
 """The fields of a node brief; its task name, constraints, trigger, finish condition and hints are
-in the tree the same prompt shows (with details), so they are not repeated."""
+in the tree the same prompt shows (with details), so they are not repeated. Long id lists are
+range texts (``"robot_ids": "0-999"``, :func:`~lan2cb.bt.render.compact_ids`), as in the tree."""
+
+ID_FIELDS = ("robot_ids", "object_ids", "region_ids")
+"""The id lists of a node brief."""
 
 
 MAX_CAUSE_CHARS = 300
@@ -83,10 +88,24 @@ def code_blocks(text: str) -> list[Block]:
 
 
 def node_brief(node: Node) -> str:
-    """The ids and full point list of an action node (the tree shows the rest), as one JSON line."""
+    """The ids and full point list of an action node (the tree shows the rest), as one JSON line;
+    a long id list is a range text (``{"idx": 3, ..., "robot_ids": "0-999"}``)."""
     data = node.to_data()
+    for key in ID_FIELDS:
+        if key in data:
+            data[key] = compact_ids(data[key])
     return json.dumps(
         {k: data[k] for k in NODE_FIELDS if k in data and data[k] not in ("", [], None)}
+    )
+
+
+def has_ranges(nodes: list[Node]) -> bool:
+    """True when a brief of ``nodes`` writes an id list as a range text (the code prompt then
+    says how to read one and to take the robots from the state rather than a literal list)."""
+    return any(
+        isinstance(compact_ids(ids), str)
+        for n in nodes
+        for ids in (n.robot_ids, n.object_ids, n.region_ids)
     )
 
 
@@ -183,6 +202,7 @@ class CodeGenerator:
             mission=self.mission_text,
             tree=render_text(tree, details=True),
             nodes=[node_brief(n) for n in nodes],
+            ranges=has_ranges(nodes),
             now=self.now(state),
             mission_unit=with_mission,
         )

@@ -9,6 +9,12 @@ Ids are strict, as in the behavior tree (:func:`lan2cb.jsontext.integer_id`): a 
 string of decimal digits (``"2"``: JSON object keys are strings anyway, and LLMs sometimes quote
 numbers). ``true``, ``2.0``, ``null``, lists (``[[1, 2]]``) and objects (``{"id": 1}``) are not ids.
 Fields the planner does not read (a task's ``description``, ``robots``, ...) are kept as written.
+Wherever a list of ids goes (``after``, ``ready``), a range text (``"1-3"``) or a list mixing ids and
+range texts (``[1, "4-6"]``) is accepted too and validated as the list it stands for; a text that is
+not a range is a problem showing the accepted form. A task's ``robots`` (or ``robot_ids``) written
+with range texts is expanded when it parses (else kept as written), and :meth:`DependencyReply.to_data`
+writes a long robot list as a range text (:func:`lan2cb.bt.render.compact_ids`), as later prompts
+show it.
 
 - :class:`DependencyReply`: ``{"tasks": [{"id", ...}], "dependencies": [{"task", "after"}]}``
   (stages ``dependencies`` and ``replan``); :func:`check_dependencies` adds the whole-reply rules:
@@ -29,11 +35,14 @@ import networkx as nx
 import pydantic
 from pydantic import BaseModel, BeforeValidator, ConfigDict, Field, field_validator, model_validator
 
-from ..bt.model import STATUSES
+from ..bt.model import STATUSES, expand_ids, expand_ranges
+from ..bt.render import compact_ids
 from ..errors import Problem, ValidationError
+from ..idranges import IdRangeError
 from ..jsontext import extract_object, integer_id, reply_error, reply_problems, shown
 
 __all__ = [
+    "TASK_ROBOT_FIELDS",
     "Dependency",
     "DependencyReply",
     "ReadyReply",
@@ -74,6 +83,25 @@ def _status(value: Any) -> Any:
 
 StatusValue = Annotated[Literal["Idle", "Running", "Success", "Failure"], BeforeValidator(_status)]
 
+TASK_ROBOT_FIELDS: tuple[str, ...] = ("robots", "robot_ids")
+"""A task's free fields that name its robots: range texts in them are expanded when they parse,
+and long lists are written as range texts by :meth:`DependencyReply.to_data`."""
+
+
+def _task_robots(value: Any) -> Any:
+    """A task's robots with range texts expanded, or as written when they are not ids."""
+    try:
+        return expand_ranges(value)
+    except IdRangeError:
+        return value  # a free field: "all robots" is kept, the tree stage names the ids
+
+
+def _plain_ids(value: Any) -> bool:
+    """True for a list of integer ids (no booleans)."""
+    return isinstance(value, list) and all(
+        isinstance(i, int) and not isinstance(i, bool) for i in value
+    )
+
 
 class Task(BaseModel):
     """One atomic task of the dependency analysis: an id, and free fields for the tree stage."""
@@ -94,7 +122,8 @@ class Task(BaseModel):
             raise reply_error(
                 f"each task must be an object with an integer 'id' (this one has keys {keys})"
             )
-        return value
+        robots = {k: _task_robots(value[k]) for k in TASK_ROBOT_FIELDS if k in value}
+        return {**value, **robots} if robots else value
 
     @field_validator("id", mode="before")
     @classmethod
@@ -126,6 +155,7 @@ class Dependency(BaseModel):
     def _a_list(cls, value: Any) -> Any:
         if value is None:
             return []
+        value = expand_ids(value)
         if not isinstance(value, list):
             raise reply_error(f"must be a list of task ids, got {shown(value)}")
         return value
@@ -158,9 +188,17 @@ class DependencyReply(BaseModel):
         return value
 
     def to_data(self) -> dict[str, Any]:
-        """The reply as plain data, ids as integers, the tasks' other fields as written."""
+        """The reply as plain data, ids as integers, the tasks' other fields as written (a long
+        list of robot ids as a range text: ``"robots": "0-999"``, as the tree prompt shows it)."""
+        tasks = []
+        for task in self.tasks:
+            data = task.model_dump(mode="json")
+            for key in TASK_ROBOT_FIELDS:
+                if _plain_ids(data.get(key)):
+                    data[key] = compact_ids(data[key])
+            tasks.append(data)
         return {
-            "tasks": [t.model_dump(mode="json") for t in self.tasks],
+            "tasks": tasks,
             "dependencies": [d.model_dump(mode="json") for d in self.dependencies],
         }
 
@@ -175,6 +213,7 @@ class ReadyReply(BaseModel):
     @field_validator("ready", mode="before")
     @classmethod
     def _a_list(cls, value: Any) -> Any:
+        value = expand_ids(value)
         if not isinstance(value, list):
             raise reply_error(f"must be a list of node idx, got {shown(value)}")
         return value

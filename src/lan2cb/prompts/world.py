@@ -10,7 +10,11 @@ from collections import defaultdict
 from typing import Any
 
 from ..behaviors.knowledge import render_compact
+from ..idranges import format_ids
 from ..world.model import Shaped, TargetMotion, World
+from .layout import LIST_MAX, describe_layout
+
+Member = tuple[int, tuple[float, float]]
 
 
 def _num(v: float) -> str:
@@ -29,26 +33,48 @@ def _shape(s: Shaped) -> str:
 
 
 def describe_world(world: World) -> str:
-    """The scene in a few lines per kind: arena, robots, objects (grouped), regions, obstacles."""
+    """The scene in a few lines per kind: arena, robots, objects (grouped), regions, obstacles.
+
+    Robots are grouped by kind and limits, objects by kind and colour. A group of at most
+    :data:`~.layout.LIST_MAX` members lists every ``id@(x, y)``; a larger one is headed by its ids
+    as ranges and says where they are as a layout (grid, line, circle: :mod:`.layout`), block by
+    block when it splits into a few, or as a bounding box with samples; a last line then says where
+    code reads exact positions.
+    """
     a = world.arena
     lines = [
         f"arena x {_num(a.xmin)}..{_num(a.xmax)}, y {_num(a.ymin)}..{_num(a.ymax)} m; dt {world.dt} s"
     ]
-    groups: dict[tuple, list[str]] = defaultdict(list)
+    groups: dict[tuple, list[Member]] = defaultdict(list)
     for r in world.robots:
-        key = (r.kind, r.max_speed, r.radius, r.sensing_radius)
-        groups[key].append(f"{r.id}@{_pt(r.position)}")
-    for (kind, speed, radius, sensing), items in groups.items():
-        lines.append(
-            f"robots ({kind}, max {_num(speed)} m/s, radius {_num(radius)} m, sensing radius "
-            f"{_num(sensing)} m): " + ", ".join(items)
+        groups[(r.kind, r.max_speed, r.radius, r.sensing_radius)].append((r.id, r.position))
+    summarised: list[str] = []
+    for (kind, speed, radius, sensing), members in groups.items():
+        limits = (
+            f"({kind}, max {_num(speed)} m/s, radius {_num(radius)} m, sensing radius "
+            f"{_num(sensing)} m)"
         )
+        if len(members) <= LIST_MAX:
+            lines.append(f"robots {limits}: " + _items(members))
+        else:
+            lines += _group(f"robots {format_ids(sorted(m[0] for m in members))} {limits}", members)
+            summarised.append("state.robot(id).position")
     lines.append(_separation(world))
-    objects: dict[tuple, list[str]] = defaultdict(list)
+    objects: dict[tuple, list[Member]] = defaultdict(list)
     for o in world.objects:
-        objects[(o.kind, o.color)].append(f"{o.id}@{_pt(o.position)}")
-    for (kind, color), items in objects.items():
-        lines.append(f"objects {kind} {color}: " + ", ".join(items))
+        objects[(o.kind, o.color)].append((o.id, o.position))
+    for (kind, color), members in objects.items():
+        if len(members) <= LIST_MAX:
+            lines.append(f"objects {kind} {color}: " + _items(members))
+        else:
+            ids = format_ids(sorted(m[0] for m in members))
+            lines += _group(f"objects {kind} {color} {ids}", members)
+            summarised.append("state.object(id).position")
+    if summarised:
+        lines.append(
+            "large groups are described by layout; exact positions in code: "
+            + " and ".join(dict.fromkeys(summarised))
+        )
     for o in world.objects:
         if o.motion is not None:
             m = o.motion
@@ -66,6 +92,21 @@ def describe_world(world: World) -> str:
     for o in world.obstacles:
         lines.append(f"obstacle {o.id}: {_shape(o)}")
     return "\n".join(lines)
+
+
+def _items(members: list[Member]) -> str:
+    """A small group in full, in world order: ``id@(x, y), ...``."""
+    return ", ".join(f"{i}@{_pt(p)}" for i, p in members)
+
+
+def _group(head: str, members: list[Member]) -> list[str]:
+    """Lines for a large group: one when it is in one layout, else one per block, indented."""
+    blocks = describe_layout(members)
+    if len(blocks) == 1:
+        return [f"{head}: {len(members)} {blocks[0].text}"]
+    lines = [f"{head}: {len(members)} in {len(blocks)} blocks"]
+    lines += [f"  {format_ids(b.ids)}: {len(b.ids)} {b.text}" for b in blocks]
+    return lines
 
 
 def _separation(world: World) -> str:
