@@ -316,8 +316,9 @@ def _mission_files() -> list[Path]:
 
 
 def test_dataset_world_texts_unchanged() -> None:
-    files = _mission_files()
-    assert len(files) == 31
+    """The missions that existed before compact texts keep their texts byte for byte (their
+    reference responses and token figures depend on them); later missions are not pinned."""
+    files = [f for f in _mission_files() if f.parent.name in DATASET_TEXT_SHA256]
     got = {
         f.parent.name: hashlib.sha256(describe_world(load_mission(f).world).encode()).hexdigest()[
             :16
@@ -325,3 +326,28 @@ def test_dataset_world_texts_unchanged() -> None:
         for f in files
     }
     assert got == DATASET_TEXT_SHA256
+
+
+def test_situation_now_of_a_large_team_is_compact() -> None:
+    """The NOW section of replan and later code prompts: a large team by layout, not id by id."""
+    from lan2cb.prompts.world import describe_now
+    from lan2cb.world import world_from_data
+
+    world = world_from_data(
+        {
+            "arena": {"xmin": 0, "xmax": 100, "ymin": 0, "ymax": 100},
+            "robots": [
+                {"id": i, "position": [5.0 + 2 * (i % 25), 5.0 + 2 * (i // 25)]} for i in range(500)
+            ],
+        }
+    )
+    state = {
+        "time": 3.0,
+        "robots": [{"id": r.id, "position": list(r.position)} for r in world.robots],
+    }
+    text = describe_now(world, state)
+    assert len(text) < 400, text
+    assert "robots 0-499 now: 500 on a grid of 25 columns x 20 rows from (5, 5)" in text
+    assert "state.robot(id).position" in text
+    small = {"time": 0.0, "robots": [{"id": 0, "position": [1.0, 2.0]}]}
+    assert describe_now(world, small).splitlines()[1] == "robot positions now: 0@(1, 2)"

@@ -145,13 +145,27 @@ def describe_now(world: World, state: dict[str, Any]) -> str:
         text = describe_now(world, executive.state())
     """
     lines = [f"time now: {_num(float(state.get('time', 0.0)))} s"]
-    robots = ", ".join(f"{r['id']}@{_pt(r['position'])}" for r in state.get("robots", ()))
-    lines.append(f"robot positions now: {robots}")
+    robots = [(r["id"], tuple(r["position"])) for r in state.get("robots", ())]
+    if len(robots) <= LIST_MAX:
+        lines.append("robot positions now: " + ", ".join(f"{i}@{_pt(p)}" for i, p in robots))
+    else:  # a large team: by the world's groups, each as a layout (as describe_world does)
+        where = dict(robots)
+        groups: dict[tuple, list[Member]] = defaultdict(list)
+        for r in world.robots:
+            if r.id in where:
+                groups[(r.kind, r.max_speed, r.radius)].append((r.id, where[r.id]))
+        for members in groups.values():
+            ids = format_ids(sorted(m[0] for m in members))
+            lines += _group(f"robots {ids} now", members)
+        lines.append("exact positions now in code: state.robot(id).position")
     moving = {o.id for o in world.objects if o.kind != "static"}
-    objects = [f"{o['id']}@{_pt(o['position'])}" for o in state.get("objects", ())
-               if o["id"] in moving]  # fmt: skip
-    if objects:
-        lines.append("object positions now: " + ", ".join(objects))
+    objects = [
+        (o["id"], tuple(o["position"])) for o in state.get("objects", ()) if o["id"] in moving
+    ]
+    if 0 < len(objects) <= LIST_MAX:
+        lines.append("object positions now: " + ", ".join(f"{i}@{_pt(p)}" for i, p in objects))
+    elif objects:
+        lines += _group(f"moving objects {format_ids(sorted(i for i, _ in objects))} now", objects)
     cov = state.get("coverage") or {}
     if cov:
         lines.append("coverage so far: " + ", ".join(
