@@ -259,11 +259,54 @@ class Neighbourhood:
     in_p: np.ndarray
 
 
+class PairTable:
+    """A symmetric per-pair quantity of robots that depends only on their classes (the minimum
+    separation: on their radii), indexed like the (N, N) matrix it stands for.
+
+    Args:
+        table: (K, K) value per pair of classes.
+        classes: (N,) class of each robot, world order.
+
+    Example:
+        ds = PairTable(np.array([[0.35]]), np.zeros(3, dtype=int)); ds[i, j]
+    """
+
+    def __init__(self, table: np.ndarray, classes: np.ndarray) -> None:
+        self.table = np.asarray(table, dtype=np.float64)
+        self.classes = np.asarray(classes, dtype=np.intp)
+
+    def __getitem__(self, key: tuple[np.ndarray | int, np.ndarray | int]) -> np.ndarray:
+        i, j = key
+        return self.table[self.classes[i], self.classes[j]]  # type: ignore[no-any-return]
+
+    def max(self) -> float:
+        """The largest value of any pair (every class occurs)."""
+        return float(self.table.max())
+
+    def uniform(self) -> bool:
+        """True when every pair has the same value."""
+        return bool(np.all(self.table == self.table.flat[0]))
+
+    def tolist(self) -> list[list[float]]:
+        """The full (N, N) matrix as nested lists (small teams only)."""
+        c = self.classes
+        return self.table[c[:, None], c[None, :]].tolist()  # type: ignore[no-any-return]
+
+
+def _pair_table(separation: np.ndarray | PairTable) -> PairTable:
+    """A :class:`PairTable` (an (N, N) matrix becomes one class per robot)."""
+    if isinstance(separation, PairTable):
+        return separation
+    m = np.asarray(separation, dtype=np.float64)
+    return PairTable(m, np.arange(len(m)))
+
+
 class Barrier:
     """Per-robot limits, the static geometry and the barrier constraints of one world.
 
     Args:
-        world: the scene; ``separation``: (N, N) ``world.min_separation`` matrix, metres.
+        world: the scene; ``separation``: ``world.min_separation`` of every pair, metres (a
+            :class:`PairTable`, or the (N, N) matrix).
         margin: clearance added to each radius against walls, obstacles, forbidden regions (metres).
         gamma: barrier gain, 1/s; ``dt``: control period, seconds.
 
@@ -272,14 +315,20 @@ class Barrier:
     """
 
     def __init__(
-        self, world: World, separation: np.ndarray, *, margin: float, gamma: float, dt: float
+        self,
+        world: World,
+        separation: np.ndarray | PairTable,
+        *,
+        margin: float,
+        gamma: float,
+        dt: float,
     ) -> None:
         robots = world.robots
         self.gamma = gamma
         self.ids = np.array([r.id for r in robots], dtype=int)
         self.vmax = np.array([r.max_speed for r in robots], dtype=np.float64)
         self.req = np.array([r.radius for r in robots], dtype=np.float64) + margin
-        self.ds = separation
+        self.ds = separation = _pair_table(separation)
         a = world.arena
         mid = np.array([a.xmin + a.xmax, a.ymin + a.ymax]) / 2.0
         self.lo = np.minimum(np.array([a.xmin, a.ymin]) + self.req[:, None], mid)
@@ -295,8 +344,8 @@ class Barrier:
         self._big = (self.req + self.reach)[:, None]
         self._reach4 = np.tile(self.reach, 4)
         self._pair_reach = 2.0 * float(self.vmax.max()) * horizon + 1e-9
-        self._pair_max = float(separation.max()) + self._pair_reach
-        self._uniform = bool(np.all(separation == separation.flat[0]))
+        self._pair_max = separation.max() + self._pair_reach
+        self._uniform = separation.uniform()
         self.pair_max = self._pair_max
         """Robot pairs farther apart than this (metres) can bind no constraint this tick."""
 

@@ -1,5 +1,9 @@
 """Commands: what execution code returns for each of its robots, ``{robot_id: command}``.
 
+A team command (:func:`go_to_each`, :func:`hold_each`) drives many robots at once: return it
+instead of the dict, or several of them (and dicts) in a list, e.g.
+``return [go_to_each(ids, goals), {7: hold()}]``; a robot may get only one command per step.
+
 The runtime's controller tracks a command until a new one arrives (returning the same command every
 step keeps its progress along a path; a different one restarts it); the safety shield may slow or
 stop any robot. A robot's ``command_done`` in the state tells when its command is complete. When a
@@ -9,12 +13,13 @@ its final point, any other holds where it is, until another node drives it.
 
 from __future__ import annotations
 
+import math
 from collections.abc import Sequence
 from typing import Annotated, Any, Literal
 
 from pydantic import BaseModel, ConfigDict, Field, TypeAdapter, model_validator
 
-__all__ = ["follow_path", "go_to", "hold", "velocity"]
+__all__ = ["follow_path", "go_to", "go_to_each", "hold", "hold_each", "velocity"]
 
 _Finite = Annotated[float, Field(allow_inf_nan=False)]
 _Speed = Annotated[float, Field(gt=0, allow_inf_nan=False)]
@@ -83,6 +88,45 @@ Command = Annotated[GoTo | FollowPath | Velocity | Hold, Field(discriminator="ty
 
 COMMAND_ADAPTER: TypeAdapter[GoTo | FollowPath | Velocity | Hold] = TypeAdapter(Command)
 
+_Id = Annotated[int, Field(strict=True)]
+
+
+class GoToEach(_Command):
+    """A team command: robot ``ids[i]`` drives straight to point i and stops there.
+
+    ``coordinates`` holds the points flat: x0, y0, x1, y1, ... (two numbers per robot).
+    """
+
+    type: Literal["go_to_each"] = "go_to_each"
+    ids: tuple[_Id, ...]
+    coordinates: tuple[_Finite, ...]
+    speed: _Speed | None = None
+    tolerance: Annotated[float, Field(gt=0, allow_inf_nan=False)] = 0.05
+
+    @model_validator(mode="after")
+    def _pairs(self) -> GoToEach:
+        if len(self.coordinates) != 2 * len(self.ids):
+            raise ValueError(
+                f"{len(self.ids)} ids need {2 * len(self.ids)} coordinates, "
+                f"got {len(self.coordinates)}"
+            )
+        return self
+
+
+class HoldEach(_Command):
+    """A team command: every robot of ``ids`` stands still."""
+
+    type: Literal["hold_each"] = "hold_each"
+    ids: tuple[_Id, ...]
+
+
+TeamCommand = Annotated[GoToEach | HoldEach, Field(discriminator="type")]
+"""Any team command, tagged by its ``type`` field."""
+
+TEAM_ADAPTER: TypeAdapter[GoToEach | HoldEach] = TypeAdapter(TeamCommand)
+TEAM_TYPES = ("go_to_each", "hold_each")
+"""The ``type`` of every team command."""
+
 
 def go_to(point: Sequence[float], speed: float | None = None, tolerance: float = 0.05) -> GoTo:
     """Command: drive in a straight line to ``point`` and stop there.
@@ -136,6 +180,104 @@ def follow_path(
         loop=loop,
         tolerance=tolerance,
     )
+
+
+def _team_ids(name: str, ids: Sequence[Any]) -> tuple[int, ...]:
+    """``ids`` as a tuple of ints; a one-line ValueError for anything else or a repeated id."""
+    if isinstance(ids, str | bytes) or not isinstance(ids, Sequence):
+        raise ValueError(f"{name}: ids must be a list of robot ids, got {type(ids).__name__}")
+    out = tuple(ids)
+    for rid in out:
+        if type(rid) is not int:
+            raise ValueError(
+                f"{name}: robot ids must be ints, got {type(rid).__name__} {rid!r:.40}"
+            )
+    if len(set(out)) != len(out):
+        seen: set[int] = set()
+        for rid in out:
+            if rid in seen:
+                raise ValueError(f"{name}: robot {rid} appears twice in ids")
+            seen.add(rid)
+    return out
+
+
+def go_to_each(
+    ids: Sequence[int],
+    points: Sequence[Sequence[float]],
+    speed: float | None = None,
+    tolerance: float = 0.05,
+) -> GoToEach:
+    """Team command: robot ``ids[i]`` drives in a straight line to ``points[i]`` and stops there.
+
+    One command for many robots (as go_to for each, but far cheaper for large teams). Return it
+    on its own, or in a list with other team commands and {robot_id: command} dicts; the robots
+    must be the action's own and each may appear once. Return the same command every step: an
+    unchanged goal keeps the robot's progress.
+
+    Args:
+        ids: the robots, each at most once.
+        points: one destination (x, y) per robot, metres, in the order of ``ids``.
+        speed: cruise speed of every robot, m/s (None = each robot's max speed; never above it).
+        tolerance: a point counts as reached within this distance, metres.
+
+    Returns:
+        A GoToEach team command.
+
+    Example:
+        ring = [(c[0] + 3 * math.cos(2 * math.pi * k / len(ids)), c[1] + 3 * math.sin(2 * math.pi * k / len(ids))) for k in range(len(ids))]
+        return go_to_each(ids, ring, speed=0.5)
+    """
+    name = "go_to_each"
+    team = _team_ids(name, ids)
+    if isinstance(points, str | bytes) or not isinstance(points, Sequence):
+        raise ValueError(f"{name}: points must be a list of (x, y), got {type(points).__name__}")
+    if len(points) != len(team):
+        raise ValueError(f"{name}: {len(team)} ids but {len(points)} points (one point per robot)")
+    flat: list[float] = []
+    add = flat.extend
+    for k, point in enumerate(points):
+        try:
+            x, y = point
+            x, y = float(x), float(y)
+        except (TypeError, ValueError):
+            raise ValueError(
+                f"{name}: point {k} (robot {team[k]}) must be (x, y) numbers, got {point!r:.60}"
+            ) from None
+        add((x, y))
+    if not all(map(math.isfinite, flat)):
+        k = next(i for i, v in enumerate(flat) if not math.isfinite(v)) // 2
+        raise ValueError(f"{name}: point {k} (robot {team[k]}) is not finite: "
+                         f"({flat[2 * k]!r}, {flat[2 * k + 1]!r})")  # fmt: skip
+    _check_positive(name, "speed", speed, optional=True)
+    _check_positive(name, "tolerance", tolerance)
+    return GoToEach.model_construct(
+        ids=team,
+        coordinates=tuple(flat),
+        speed=None if speed is None else float(speed),
+        tolerance=float(tolerance),
+    )
+
+
+def hold_each(ids: Sequence[int]) -> HoldEach:
+    """Team command: every robot of ``ids`` stands still.
+
+    Args:
+        ids: the robots, each at most once.
+
+    Returns:
+        A HoldEach team command.
+
+    Example:
+        return [go_to_each(movers, goals), hold_each(waiting)]
+    """
+    return HoldEach.model_construct(ids=_team_ids("hold_each", ids))
+
+
+def _check_positive(name: str, arg: str, value: Any, optional: bool = False) -> None:
+    if optional and value is None:
+        return
+    if type(value) not in (int, float) or not (math.isfinite(value) and value > 0):
+        raise ValueError(f"{name}: {arg} must be a positive number, got {value!r:.40}")
 
 
 def velocity(vx: float, vy: float) -> Velocity:

@@ -2,23 +2,37 @@
 
 It keeps per-robot progress (the waypoint being approached), so a command returned again unchanged
 continues where it was. Its output goes through the safety shield before it reaches the simulator.
+
+Go-to, velocity and hold commands live in arrays (one row per robot, world order), so a team
+command (:class:`~.commands.GoToEach`, :class:`~.commands.HoldEach`) is stored and tracked
+without any per-robot Python object, and go-to velocities are computed for all robots at once with
+the same floating-point operations as one robot's (the results are identical bit for bit). Paths
+are followed robot by robot.
 """
 
 from __future__ import annotations
 
 import math
-from collections.abc import Sequence
+from collections.abc import Iterable, Sequence
 from dataclasses import dataclass
 
 import numpy as np
 
 from ..world.model import World
-from .commands import FollowPath, GoTo, Hold, Velocity
+from .commands import FollowPath, GoTo, GoToEach, Hold, HoldEach, Velocity
 
 AnyCommand = GoTo | FollowPath | Velocity | Hold
+TeamCommand = GoToEach | HoldEach
 
 BRAKING = 0.8
 """Fraction of the robot's acceleration limit used to plan stops."""
+
+HOLD, VELOCITY, GOTO, PATH = 0, 1, 2, 3
+"""Row modes: what kind of command a robot follows."""
+_HOLD = Hold()
+_TEAM_CACHE = 8
+"""Team commands whose robot rows are kept (the same command returned every step is looked up
+once)."""
 
 
 @dataclass
@@ -40,73 +54,280 @@ class Controller:
         self.dt = world.dt
         self.robot_ids = [r.id for r in world.robots]
         self._index = {rid: i for i, rid in enumerate(self.robot_ids)}
-        self._max_speed = np.array([r.max_speed for r in world.robots])
-        self._max_accel = np.array([r.max_accel for r in world.robots])
-        self._tracks: dict[int, _Track] = {rid: _Track(Hold()) for rid in self.robot_ids}
+        n = len(self.robot_ids)
+        self._max_speed = np.array([r.max_speed for r in world.robots], dtype=np.float64)
+        self._max_accel = np.array([r.max_accel for r in world.robots], dtype=np.float64)
+        ids = np.array(self.robot_ids, dtype=np.int64)
+        self._order = np.argsort(ids, kind="stable")
+        self._sorted_ids = ids[self._order]
+        self._mode = np.zeros(n, dtype=np.int8)  # HOLD
+        self._goal = np.zeros((n, 2))
+        self._speed = np.full(n, np.nan)  # the command's speed (NaN: None)
+        self._cap = self._max_speed.copy()  # min(max_speed, speed)
+        self._tol = np.full(n, 0.05)
+        self._reached = np.zeros(n, dtype=bool)
+        self._vel = np.zeros((n, 2))
+        self._commands: list[AnyCommand | None] = [_HOLD] * n
+        """Each robot's command object (None: a row of a team command, rebuilt on demand)."""
+        self._paths: dict[int, _Track] = {}  # row -> track, PATH rows only
+        self._teams: dict[int, tuple[TeamCommand, np.ndarray]] = {}
+        self._team_goals: dict[int, tuple[GoToEach, np.ndarray]] = {}
 
+    # -- commands ----------------------------------------------------------------------------
     def set_command(self, robot_id: int, command: AnyCommand) -> None:
         """Give ``robot_id`` a command; the same command again keeps its progress."""
-        if robot_id not in self._index:
+        i = self._index.get(robot_id)
+        if i is None:
             raise KeyError(f"no robot with id {robot_id}")
-        track = self._tracks[robot_id]
-        if track.command is not command and track.command != command:
-            self._tracks[robot_id] = _Track(command)
+        current = self._commands[i]
+        if current is command:
+            return
+        if current is None:
+            current = self._rebuilt(i)
+        if current == command:
+            return
+        self._assign(i, command)
+
+    def set_team(self, team: TeamCommand) -> None:
+        """Give every robot of a team command its part; a robot whose go-to is unchanged (the
+        same point, speed and tolerance, whether it came from a team command or its own) keeps
+        its progress.
+
+        Raises:
+            KeyError: an id that is no robot.
+        """
+        rows = self.rows(team)
+        paths = self._paths
+        if paths:
+            for i in rows.tolist():
+                paths.pop(i, None)
+        commands = self._commands
+        if isinstance(team, HoldEach):
+            self._hold_rows(rows)
+            return
+        goal = self._goals(team)
+        speed = np.nan if team.speed is None else float(team.speed)
+        tol = float(team.tolerance)
+        g = self._goal[rows]
+        same = (
+            (self._mode[rows] == GOTO)
+            & (g[:, 0] == goal[:, 0])
+            & (g[:, 1] == goal[:, 1])
+            & (self._tol[rows] == tol)
+        )
+        old_speed = self._speed[rows]
+        same &= np.isnan(old_speed) if team.speed is None else old_speed == speed
+        self._reached[rows] &= same
+        self._mode[rows] = GOTO
+        self._goal[rows] = goal
+        self._speed[rows] = speed
+        self._cap[rows] = (
+            self._max_speed[rows]
+            if team.speed is None
+            else np.minimum(self._max_speed[rows], speed)
+        )
+        self._tol[rows] = tol
+        for i in rows.tolist():
+            commands[i] = None
+
+    def hold_all(self, robot_ids: Iterable[int]) -> None:
+        """Give every robot of ``robot_ids`` a hold (as ``set_command(rid, hold())`` for each)."""
+        self._hold_rows(self._rows_of(list(robot_ids)))
+
+    def rows(self, team: TeamCommand) -> np.ndarray:
+        """The rows (world order) of a team command's robots (kept for the last few commands).
+
+        Raises:
+            KeyError: an id that is no robot.
+        """
+        key = id(team)
+        hit = self._teams.get(key)
+        if hit is not None and hit[0] is team:
+            return hit[1]
+        rows = self._rows_of(team.ids)
+        rows.flags.writeable = False
+        while len(self._teams) >= _TEAM_CACHE:
+            del self._teams[next(iter(self._teams))]
+        self._teams[key] = (team, rows)
+        return rows
+
+    def _goals(self, team: GoToEach) -> np.ndarray:
+        """The (K, 2) goals of a go_to_each command (kept with its rows)."""
+        key = id(team)
+        hit = self._team_goals.get(key)
+        if hit is not None and hit[0] is team:
+            return hit[1]
+        goal = np.asarray(team.coordinates, dtype=np.float64).reshape(-1, 2)
+        goal.flags.writeable = False
+        while len(self._team_goals) >= _TEAM_CACHE:
+            del self._team_goals[next(iter(self._team_goals))]
+        self._team_goals[key] = (team, goal)
+        return goal
+
+    def _rows_of(self, ids: Sequence[int]) -> np.ndarray:
+        wanted = np.asarray(ids, dtype=np.int64).reshape(-1)
+        at = np.searchsorted(self._sorted_ids, wanted)
+        at = np.minimum(at, len(self._sorted_ids) - 1)
+        found = self._sorted_ids[at] == wanted
+        if not found.all():
+            raise KeyError(f"no robot with id {int(wanted[~found][0])}")
+        return self._order[at]
+
+    def _assign(self, i: int, command: AnyCommand) -> None:
+        self._commands[i] = command
+        self._paths.pop(i, None)
+        self._reached[i] = False
+        if isinstance(command, GoTo):
+            self._mode[i] = GOTO
+            self._goal[i] = (command.x, command.y)
+            speed = command.speed
+            self._speed[i] = np.nan if speed is None else speed
+            cap = float(self._max_speed[i])
+            self._cap[i] = cap if speed is None else min(cap, speed)
+            self._tol[i] = command.tolerance
+        elif isinstance(command, FollowPath):
+            self._mode[i] = PATH
+            self._paths[i] = _Track(command)
+        elif isinstance(command, Velocity):
+            self._mode[i] = VELOCITY
+            self._vel[i] = (command.vx, command.vy)
+        else:
+            self._mode[i] = HOLD
+
+    def _rebuilt(self, i: int) -> GoTo:
+        """The GoTo a team command gave row ``i``."""
+        speed = float(self._speed[i])
+        return GoTo(
+            x=float(self._goal[i, 0]),
+            y=float(self._goal[i, 1]),
+            speed=None if math.isnan(speed) else speed,
+            tolerance=float(self._tol[i]),
+        )
 
     def command(self, robot_id: int) -> AnyCommand:
-        """The command ``robot_id`` is following."""
-        return self._tracks[robot_id].command
+        """The command ``robot_id`` is following (a team command's part as a GoTo)."""
+        i = self._index[robot_id]
+        cmd = self._commands[i]
+        return self._rebuilt(i) if cmd is None else cmd
 
     def reached(self, robot_id: int) -> bool:
         """True once a go-to or (non-looping) path command has arrived at its final point."""
-        return self._tracks[robot_id].reached
+        i = self._index[robot_id]
+        track = self._paths.get(i)
+        return track.reached if track is not None else bool(self._reached[i])
 
-    def done_flags(self, positions: Sequence[Sequence[float]]) -> list[bool]:
+    # -- completion --------------------------------------------------------------------------
+    def done_flags(self, positions: Sequence[Sequence[float]] | np.ndarray) -> list[bool]:
         """Per robot (world order): is its current command complete at ``positions`` (N, 2)?
 
         A go-to within its tolerance of the goal, a non-looping path on its last waypoint within
         its tolerance, a hold: True. Still driving, a looping path, a velocity: False.
         """
-        return [self.is_done(rid, positions[self._index[rid]]) for rid in self.robot_ids]
+        pos = np.asarray(positions, dtype=np.float64).reshape(-1, 2)
+        mode = self._mode
+        done = mode == HOLD
+        rows = np.flatnonzero(mode == GOTO)
+        if len(rows):
+            dist = _distances(self._goal[rows] - pos[rows])
+            done[rows] = self._reached[rows] | (dist <= self._tol[rows])
+        for i in self._paths:
+            done[i] = self._path_done(i, pos[i])
+        return done.tolist()
 
     def is_done(self, robot_id: int, position: Sequence[float]) -> bool:
         """Is ``robot_id``'s current command complete with the robot at ``position``?"""
-        track = self._tracks[robot_id]
-        cmd = track.command
-        if isinstance(cmd, Hold):
+        i = self._index[robot_id]
+        mode = self._mode[i]
+        if mode == HOLD:
             return True
-        if isinstance(cmd, GoTo):
-            return track.reached or math.dist(position, (cmd.x, cmd.y)) <= cmd.tolerance
-        if isinstance(cmd, FollowPath) and not cmd.loop:
-            last = cmd.waypoints[-1]
-            return track.index == len(cmd.waypoints) - 1 and (
-                track.reached or math.dist(position, (last.x, last.y)) <= cmd.tolerance
-            )
+        if mode == GOTO:
+            goal = (float(self._goal[i, 0]), float(self._goal[i, 1]))
+            return bool(self._reached[i]) or math.dist(position, goal) <= self._tol[i]
+        if mode == PATH:
+            return self._path_done(i, position)
         return False
+
+    def _path_done(self, i: int, position: Sequence[float]) -> bool:
+        track = self._paths[i]
+        cmd = track.command
+        assert isinstance(cmd, FollowPath)
+        if cmd.loop:
+            return False
+        last = cmd.waypoints[-1]
+        return track.index == len(cmd.waypoints) - 1 and (
+            track.reached or math.dist(position, (last.x, last.y)) <= cmd.tolerance
+        )
 
     def stop(self, robot_id: int, positions: np.ndarray) -> None:
         """Stop ``robot_id`` (robots at ``positions`` (N, 2), world order): a robot whose go-to or
         path is complete (within its tolerance) settles on its final point; any other robot holds
         where it is."""
-        track = self._tracks[robot_id]
-        cmd = track.command
-        done = self.is_done(robot_id, positions[self._index[robot_id]])
-        if isinstance(cmd, GoTo | FollowPath) and done:
-            last = cmd if isinstance(cmd, GoTo) else cmd.waypoints[-1]
-            goal = GoTo(x=last.x, y=last.y, speed=cmd.speed, tolerance=cmd.tolerance)
-            if goal != cmd:
-                self._tracks[robot_id] = _Track(goal, reached=True)
-            return
-        self.set_command(robot_id, Hold())
+        self.stop_all([robot_id], positions)
 
+    def stop_all(self, robot_ids: Iterable[int], positions: np.ndarray) -> None:
+        """:meth:`stop` for each robot of ``robot_ids``."""
+        rows = self._rows_of(list(robot_ids))
+        if not len(rows):
+            return
+        pos = np.asarray(positions, dtype=np.float64)
+        mode = self._mode[rows]
+        go = rows[mode == GOTO]
+        if len(go):  # a complete go-to is already its own final point: it stays
+            dist = _distances(self._goal[go] - pos[go])
+            idle = go[~(self._reached[go] | (dist <= self._tol[go]))]
+            self._hold_rows(idle)
+        for i in rows[mode == PATH].tolist():
+            track = self._paths[i]
+            cmd = track.command
+            assert isinstance(cmd, FollowPath)
+            if self._path_done(i, pos[i]):
+                last = cmd.waypoints[-1]
+                self._assign(i, GoTo(x=last.x, y=last.y, speed=cmd.speed, tolerance=cmd.tolerance))
+                self._reached[i] = True
+            else:
+                self._hold_rows(np.array([i]))
+        self._hold_rows(rows[mode == VELOCITY])
+
+    def _hold_rows(self, rows: np.ndarray) -> None:
+        """Rows now hold (a row that held already is unchanged: its ``reached`` is False)."""
+        self._mode[rows] = HOLD
+        self._reached[rows] = False
+        paths = self._paths
+        for i in rows.tolist():
+            self._commands[i] = _HOLD
+            if paths:
+                paths.pop(i, None)
+
+    # -- velocities --------------------------------------------------------------------------
     def velocities(self, positions: np.ndarray) -> np.ndarray:
         """Desired velocities (N, 2), m/s, for robots at ``positions`` (N, 2) metres."""
+        pos = np.asarray(positions, dtype=np.float64)
         out = np.zeros((len(self.robot_ids), 2))
-        for rid, track in self._tracks.items():
-            i = self._index[rid]
-            out[i] = self._velocity(i, track, positions[i])
+        mode = self._mode
+        rows = np.flatnonzero(mode == GOTO)
+        if len(rows):
+            self._go_to(rows, pos, out)
+        vel = np.flatnonzero(mode == VELOCITY)
+        if len(vel):
+            out[vel] = self._vel[vel]
+        for i, track in self._paths.items():
+            out[i] = self._follow(i, track, track.command, pos[i])  # type: ignore[arg-type]
         return out
 
-    def _cap(self, i: int, speed: float | None) -> float:
+    def _go_to(self, rows: np.ndarray, pos: np.ndarray, out: np.ndarray) -> None:
+        """Go-to velocities of ``rows`` into ``out``: :meth:`_approach` for each, vectorised."""
+        delta = self._goal[rows] - pos[rows]
+        d = _distances(delta)
+        self._reached[rows] |= d <= self._tol[rows]
+        moving = d >= 1e-9
+        if not moving.all():
+            rows, delta, d = rows[moving], delta[moving], d[moving]
+        brake = np.sqrt(2 * BRAKING * self._max_accel[rows] * d)
+        v = np.minimum(np.minimum(self._cap[rows], brake), d / self.dt)
+        out[rows, 0] = delta[:, 0] / d * v
+        out[rows, 1] = delta[:, 1] / d * v
+
+    def _cap_of(self, i: int, speed: float | None) -> float:
         cap = float(self._max_speed[i])
         return cap if speed is None else min(cap, speed)
 
@@ -119,22 +340,9 @@ class Controller:
         v = min(cap, math.sqrt(2 * BRAKING * self._max_accel[i] * d), d / self.dt)
         return delta / d * v
 
-    def _velocity(self, i: int, track: _Track, pos: np.ndarray) -> np.ndarray:
-        cmd = track.command
-        if isinstance(cmd, Hold):
-            return np.zeros(2)
-        if isinstance(cmd, Velocity):
-            return np.array([cmd.vx, cmd.vy])
-        if isinstance(cmd, GoTo):
-            goal = np.array([cmd.x, cmd.y])
-            if math.dist(pos, goal) <= cmd.tolerance:
-                track.reached = True
-            return self._approach(i, pos, goal, self._cap(i, cmd.speed))
-        return self._follow(i, track, cmd, pos)
-
     def _follow(self, i: int, track: _Track, cmd: FollowPath, pos: np.ndarray) -> np.ndarray:
         wps = cmd.waypoints
-        base = self._cap(i, cmd.speed)
+        base = self._cap_of(i, cmd.speed)
         for _ in range(len(wps)):
             wp = wps[track.index]
             cap = base if wp.max_speed is None else min(base, wp.max_speed)
@@ -149,3 +357,11 @@ class Controller:
             # Passed an intermediate waypoint without stopping: aim at the next one.
             track.index = (track.index + 1) % len(wps)
         return np.zeros(2)  # a looping path whose points all lie under the robot
+
+
+def _distances(delta: np.ndarray) -> np.ndarray:
+    """Row lengths of ``delta`` (K, 2) exactly as ``math.hypot`` gives them (numpy's ``hypot``
+    may differ in the last bit, and one robot's go-to uses ``math.hypot``)."""
+    return np.fromiter(
+        map(math.hypot, delta[:, 0].tolist(), delta[:, 1].tolist()), np.float64, len(delta)
+    )

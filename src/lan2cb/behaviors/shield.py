@@ -21,6 +21,7 @@ from lan2cb.world.model import World
 from .barrier import (
     Barrier,
     Neighbourhood,
+    PairTable,
     point_segment,
     solve_qp,
     swept_edge_distance,
@@ -316,13 +317,14 @@ def _pairs_and_walls(
     return v
 
 
-def _separation(world: World) -> np.ndarray:
-    """(N, N) ``world.min_separation``, called once per pair of distinct robot radii (metres)."""
+def _separation(world: World) -> PairTable:
+    """``world.min_separation`` of every pair, called once per pair of distinct robot radii and
+    kept per pair of radii (metres; no (N, N) matrix: 10,000 robots would need 800 MB)."""
     robots = world.robots
     _, first, inv = np.unique([r.radius for r in robots], return_index=True, return_inverse=True)
     rep = [robots[int(k)] for k in first]
     table = np.array([[world.min_separation(a, c) for c in rep] for a in rep], dtype=np.float64)
-    return table[inv[:, None], inv[None, :]]
+    return PairTable(table, inv.reshape(-1))
 
 
 class Shield:

@@ -144,6 +144,7 @@ class FleetPlant:
         self.faults_total = 0
         self.watchdog_holds = 0
         self.zero_sends = 0
+        self.zero_failures = 0
         self._last_send = time.monotonic()
         self._held = True
         self._next = 0.0
@@ -384,10 +385,15 @@ class FleetPlant:
 
     # -- stopping -------------------------------------------------------------------------------
     def stop_all(self, repeats: int = 3) -> None:
-        """Send every robot a zero Twist (``repeats`` times, 10 ms apart)."""
+        """Send every robot a zero Twist (``repeats`` times, 10 ms apart); best effort: a write
+        DDS refuses is skipped (the next repeat, the watchdog or the robot's own command timeout
+        stops that robot), never an error on the way out."""
         for k in range(repeats):
             for writer in self._cmd:
-                self._link.write(writer, _ZERO)
+                try:
+                    self._link.write(writer, _ZERO)
+                except FleetError:
+                    self.zero_failures += 1
             if k + 1 < repeats:
                 time.sleep(0.01)
         self.zero_sends += 1
@@ -410,7 +416,7 @@ class FleetPlant:
         try:
             self.stop_all()
             for writer in self._cmd:
-                writer.wait_for_acks(_DURATION_200MS)
+                DdsLink.wait_for_acks(writer, _DURATION_200MS)
         finally:
             self._link.close()
 

@@ -122,9 +122,24 @@ class DdsLink:
         )
 
     def write(self, writer: DataWriter, sample: Any) -> None:
-        """Write one sample (serialised with other writes of this link: safe from two threads)."""
-        with self._lock:
-            writer.write(sample)
+        """Write one sample (serialised with other writes of this link: safe from two threads).
+
+        Raises:
+            FleetError: DDS refused the write (a reliable writer blocked past its limit).
+        """
+        try:
+            with self._lock:
+                writer.write(sample)
+        except DDSException as exc:
+            raise FleetError(f"DDS write on {writer.topic.name} failed: {exc}") from None
+
+    @staticmethod
+    def wait_for_acks(writer: DataWriter, timeout_ns: int) -> bool:
+        """Wait until the writer's samples are acknowledged; False on timeout or a DDS error."""
+        try:
+            return bool(writer.wait_for_acks(timeout_ns))
+        except DDSException:
+            return False
 
     @staticmethod
     def latest(reader: DataReader) -> Any | None:

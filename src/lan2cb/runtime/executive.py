@@ -17,7 +17,6 @@ from collections.abc import Callable
 from dataclasses import dataclass
 from typing import Any
 
-from ..behaviors.commands import Hold
 from ..behaviors.controller import Controller
 from ..bt import (
     Node,
@@ -48,7 +47,7 @@ from .outcome import (
 from .plan import MISSION_UNIT, Plan, Unit, UnitKind, unit_id
 from .plant import Plant
 from .session import SessionLog
-from .snapshot import NodeClock, dynamic_state
+from .snapshot import NodeClock, dynamic_state, expand_state
 from .sources import PlanUnits, Replanner, UnitSource
 from .stopping import StopRequest
 
@@ -192,9 +191,7 @@ class Executive:
         for uid in (deployed.execute, deployed.trigger, deployed.finished):
             if uid is not None:
                 self.sandbox.unload(uid)
-        positions = self.sim.robot_positions
-        for rid in deployed.node.robot_ids:
-            self.controller.stop(rid, positions)
+        self.controller.stop_all(deployed.node.robot_ids, self.sim.robot_positions)
 
     def _sync_running(self) -> None:
         """Stop the deployed actions that the tree no longer has running."""
@@ -210,9 +207,11 @@ class Executive:
         self.clock.observe(self.tree, round(self.sim.time, 9))
         self._node_rows = self.clock.rows(self.tree)
 
-    def state(self) -> dict[str, Any]:
-        """The dynamic state code units see now (robots, objects, coverage, tree nodes)."""
-        return dynamic_state(self.sim, self.controller, self._node_rows)
+    def state(self, compact: bool = False) -> dict[str, Any]:
+        """The dynamic state code units see now (robots, objects, coverage, tree nodes); with
+        ``compact`` its robots and objects are flat columns (what each tick sends the sandbox,
+        :func:`.snapshot.dynamic_state`)."""
+        return dynamic_state(self.sim, self.controller, self._node_rows, compact=compact)
 
     def _tree_changed(self, why: str) -> None:
         self._observe_tree()
@@ -357,21 +356,23 @@ class Executive:
         if mission_uid is not None and MISSION_UNIT in self.deployed:
             calls.append(mission_uid)
             owner[mission_uid] = None
-        state = self.state()
+        state = self.state(compact=True)
         results = self.sandbox.tick(state, calls) if calls else {}
         for uid, res in results.items():
             if res.status == "error":
                 self._fault(res, owner[uid])
 
         # Commands of running actions; a faulted execute unit holds its robots.
+        controller = self.controller
         for dep in self._running.values():
             res = results.get(dep.execute) if dep.execute else None
             if res is not None and res.ok:
                 for rid, cmd in res.value.items():
-                    self.controller.set_command(rid, cmd)
+                    controller.set_command(rid, cmd)
+                for team in getattr(res.value, "teams", ()):
+                    controller.set_team(team)
             elif res is not None or dep.execute is None:
-                for rid in dep.node.robot_ids:
-                    self.controller.set_command(rid, Hold())
+                controller.hold_all(dep.node.robot_ids)
 
         if evaluate:
             self._conditions(results, state)
@@ -417,7 +418,9 @@ class Executive:
             self._start_ready()
 
     def _replan(self, node: Node, state: dict[str, Any]) -> None:
-        plan = self.replanner.replan(self.tree, node, state) if self.replanner else None
+        plan = (
+            self.replanner.replan(self.tree, node, expand_state(state)) if self.replanner else None
+        )
         if plan is None:
             self._event("replan", node=node.idx, outcome="none: the triggered action fails")
             self.tree = finish_action(self.tree, node.idx, success=False)

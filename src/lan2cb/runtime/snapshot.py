@@ -51,18 +51,47 @@ def dynamic_state(
     sim: Simulator,
     controller: Controller | None = None,
     nodes: list[list[Any]] | None = None,
+    *,
+    compact: bool = False,
 ) -> dict[str, Any]:
     """Time, robot and object positions/velocities, region coverage and, during a run, whether
     each robot's command is done and the tree's nodes, as plain JSON-able data.
 
     This is the ``dynamic_state`` the sandbox worker turns into the read-only ``state`` object.
+    By default ``robots`` and ``objects`` are lists of one dict per robot or object; with
+    ``compact`` they are columns (``{"id": [...], "position": [x0, y0, x1, y1, ...],
+    "velocity": [...], "heading": [...], "done": [...]}``, objects without heading and done):
+    a few flat lists whatever the team's size, which the executive sends to the sandbox each tick
+    (:func:`expand_state` gives the per-robot form of the same values).
     """
-    pos = sim.robot_positions.tolist()
+    rpos = sim.robot_positions
+    done = controller.done_flags(rpos) if controller is not None else [True] * len(rpos)
+    coverage = (
+        {str(k): v for k, v in sim.coverages().items()} if sim.coverage_tracker is not None else {}
+    )
+    if compact:
+        return {
+            "time": round(sim.time, 9),
+            "robots": {
+                "id": list(sim.robot_ids),
+                "position": rpos.ravel().tolist(),
+                "velocity": sim.robot_velocities.ravel().tolist(),
+                "heading": sim.robot_headings.tolist(),
+                "done": done,
+            },
+            "objects": {
+                "id": list(sim.object_ids),
+                "position": sim.object_positions.ravel().tolist(),
+                "velocity": sim.object_velocities.ravel().tolist(),
+            },
+            "coverage": coverage,
+            "nodes": nodes or [],
+        }
+    pos = rpos.tolist()
     vel = sim.robot_velocities.tolist()
     head = sim.robot_headings.tolist()
     opos = sim.object_positions.tolist()
     ovel = sim.object_velocities.tolist()
-    done = controller.done_flags(pos) if controller is not None else [True] * len(pos)
     return {
         "time": round(sim.time, 9),
         "robots": [
@@ -73,8 +102,39 @@ def dynamic_state(
             {"id": oid, "position": opos[j], "velocity": ovel[j]}
             for j, oid in enumerate(sim.object_ids)
         ],
-        "coverage": {str(k): v for k, v in sim.coverages().items()}
-        if sim.coverage_tracker is not None
-        else {},
+        "coverage": coverage,
         "nodes": nodes or [],
     }
+
+
+def expand_state(state: dict[str, Any]) -> dict[str, Any]:
+    """The per-robot form of a dynamic state (a state in that form already is returned as is).
+
+    Args:
+        state: a :func:`dynamic_state`, compact or not.
+
+    Returns:
+        The state with ``robots`` and ``objects`` as lists of one dict each (equal values).
+
+    Example:
+        prompt_state = expand_state(dynamic_state(sim, controller, compact=True))
+    """
+    robots, objects = state.get("robots"), state.get("objects")
+    if type(robots) is not dict and type(objects) is not dict:
+        return state
+    out = dict(state)
+    if type(robots) is dict:
+        pos, vel = robots["position"], robots["velocity"]
+        head, done = robots["heading"], robots["done"]
+        out["robots"] = [
+            {"id": rid, "position": pos[2 * i : 2 * i + 2], "velocity": vel[2 * i : 2 * i + 2],
+             "heading": head[i], "done": done[i]}
+            for i, rid in enumerate(robots["id"])
+        ]  # fmt: skip
+    if type(objects) is dict:
+        opos, ovel = objects["position"], objects["velocity"]
+        out["objects"] = [
+            {"id": oid, "position": opos[2 * j : 2 * j + 2], "velocity": ovel[2 * j : 2 * j + 2]}
+            for j, oid in enumerate(objects["id"])
+        ]
+    return out

@@ -47,7 +47,6 @@ from .results import (
     MAX_REPORTED_CHARS,
     CallResult,
     ChannelError,
-    Command,
     Fault,
     ResultError,
     check_commands,
@@ -79,7 +78,7 @@ class _Record:
     group: str = ""
     memory: dict[str, Any] = field(default_factory=dict)
     disabled: bool = False
-    commands: dict[int, tuple[Any, Command]] = field(default_factory=dict)
+    commands: dict[Any, tuple[Any, Any]] = field(default_factory=dict)
     loaded: bool = False  # compiled in the current worker
     strikes: int = 0  # ticks in a row over its share of the tick budget
     bank: float = 0.0  # seconds it may still take beyond its sustained share
@@ -260,7 +259,9 @@ class Sandbox:
 
         Args:
             dynamic_state: {"time": s, "robots": [{"id", "position", "velocity", "heading"}],
-                "objects": [{"id", "position", "velocity"}], "coverage": {region_id: fraction}}.
+                "objects": [{"id", "position", "velocity"}], "coverage": {region_id: fraction}},
+                or its compact form with ``"robots"`` and ``"objects"`` as columns of flat lists
+                (:func:`lan2cb.runtime.snapshot.dynamic_state` with ``compact=True``).
             calls: ids of loaded units to run (each at most once).
 
         Returns:

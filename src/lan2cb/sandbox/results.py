@@ -12,7 +12,11 @@ On the wire an execute result is ``[[robot_id, command], ...]`` where each comma
 as a JSON string, so that the host can recognise a command unchanged since the unit's last call by
 exactly equal text, without parsing it again (generated code returns the same long path every
 step). Only text that was validated for the same unit and robot is recognised this way; any other
-text is parsed and validated in full.
+text is parsed and validated in full. A team command (``go_to_each``, ``hold_each``: many robots
+at once) is one ``["*", command]`` entry whose text holds its robot ids and coordinates as flat
+lists; its text is recognised the same way (per entry position), so a large team command returned
+unchanged every step costs one string comparison. Every robot of a team command must be one of
+the unit's, and a robot may get only one command in all.
 
 The host trusts nothing the worker sends: the ``check_*_reply`` functions below write down the shape
 of every reply and raise :class:`ChannelError` for anything else (the host then kills and restarts
@@ -29,10 +33,21 @@ from typing import Any, Literal, NamedTuple
 
 import pydantic
 
-from ..behaviors.commands import COMMAND_ADAPTER, FollowPath, GoTo, Hold, Velocity
+from ..behaviors.commands import (
+    COMMAND_ADAPTER,
+    TEAM_ADAPTER,
+    TEAM_TYPES,
+    FollowPath,
+    GoTo,
+    GoToEach,
+    Hold,
+    HoldEach,
+    Velocity,
+)
 from .protocol import DecodeError, decode, finite_json
 
 Command = GoTo | FollowPath | Velocity | Hold
+TeamCommand = GoToEach | HoldEach
 _INT_KEY = re.compile(r"-?\d{1,18}")
 _NON_FINITE = re.compile(r"\bNaN\b|\bInfinity\b")
 
@@ -265,8 +280,8 @@ class CallResult(NamedTuple):
     Attributes:
         unit_id: the unit.
         status: "ok", "error" (the unit failed now) or "disabled" (it failed earlier, not run).
-        value: for "ok": the bool of a condition, or ``{robot_id: command}`` (pydantic commands)
-            of an execute unit.
+        value: for "ok": the bool of a condition, or the :class:`Commands` of an execute unit
+            (``{robot_id: command}``, pydantic commands, and its team commands in ``teams``).
         error: the error type, e.g. "ZeroDivisionError", "Timeout", "bad_return".
         message: what went wrong, in plain words.
         line: the unit's source line where it went wrong, if known.
@@ -353,42 +368,77 @@ def check_condition(kind: str, value: Any) -> bool:
     raise ResultError(f"{kind} must return True or False, got {shown}")
 
 
+class Commands(dict):  # type: ignore[type-arg]
+    """The validated result of an execute unit: ``{robot_id: command}`` for the robots commanded
+    one by one, plus its team commands (:class:`~lan2cb.behaviors.commands.GoToEach`...) in
+    :attr:`teams`, each kept whole (no robot appears twice in all).
+
+    Example:
+        for rid, cmd in value.items(): ctrl.set_command(rid, cmd)
+        for team in value.teams: ctrl.set_team(team)
+    """
+
+    __slots__ = ("teams",)
+
+    def __init__(self, *args: Any, teams: tuple[TeamCommand, ...] = ()) -> None:
+        super().__init__(*args)
+        self.teams = teams
+
+    def __repr__(self) -> str:
+        extra = f", teams={list(self.teams)!r:.200}" if self.teams else ""
+        return f"Commands({dict.__repr__(self)}{extra})"
+
+
 def check_commands(
     pairs: Any,
     allowed: frozenset[int],
-    cache: dict[int, tuple[Any, Command]] | None = None,
-) -> dict[int, Command]:
+    cache: dict[Any, tuple[Any, Any]] | None = None,
+) -> Commands:
     """Validate an execute result: ``[[robot_id, command], ...]`` from the worker.
 
     Args:
         pairs: the decoded wire value: [key, command] pairs, each command its JSON text (a str)
-            or, equally accepted, the decoded command dict.
+            or, equally accepted, the decoded command dict; the key ``"*"`` marks a team command.
         allowed: the robot ids this unit controls.
-        cache: per-unit {robot_id: (wire command, validated command)} of the unit's last
-            validated commands (updated in place): a command whose text is exactly the text last
-            validated for that robot (or, for a dict, equal to it) is the same command object,
-            without being parsed or validated again. Everything else is validated in full.
+        cache: per-unit {robot_id (or ("*", k) for the k-th team command): (wire command,
+            validated command)} of the unit's last validated commands (updated in place): a
+            command whose text is exactly the text last validated for that robot (or, for a dict,
+            equal to it) is the same command object, without being parsed or validated again.
+            Everything else is validated in full.
 
     Returns:
-        {robot_id: validated command}.
+        {robot_id: validated command}, with the team commands in ``teams``.
 
     Raises:
         ResultError: naming the robot and the problem (unknown or foreign robot id, a command
-            that is not valid, NaN or infinite numbers, a command beyond a cap).
+            that is not valid, NaN or infinite numbers, a command beyond a cap, a robot with two
+            commands).
 
     Example:
         commands = check_commands([[0, '{"type":"hold"}']], frozenset({0}))
     """
     if not isinstance(pairs, list):
         raise ResultError("execute must return a dict {robot_id: command}")
-    out: dict[int, Command] = {}
+    out = Commands()
+    teams: list[TeamCommand] = []
     for pair in pairs:
         if not (isinstance(pair, list) and len(pair) == 2):
             raise ResultError("execute must return a dict {robot_id: command}")
         key, data = pair
+        if key == "*":
+            slot = ("*", len(teams))
+            hit = cache.get(slot) if cache is not None else None
+            if hit is not None and type(data) is type(hit[0]) and hit[0] == data:
+                teams.append(hit[1])
+                continue
+            team = _team(_parse_team(data) if type(data) is str else data, allowed)
+            teams.append(team)
+            if cache is not None:
+                cache[slot] = (data, team)
+            continue
         rid = _robot_id(key)
         if rid not in allowed:
-            raise ResultError(f"robot {rid} is not one of this action's robots {sorted(allowed)}")
+            raise ResultError(f"robot {rid} is not one of this action's robots {_ids(allowed)}")
         if rid in out:
             raise ResultError(f"robot {rid} got two commands")
         if cache is not None:
@@ -399,7 +449,85 @@ def check_commands(
         out[rid] = _command(rid, _parse(rid, data) if type(data) is str else data)
         if cache is not None:
             cache[rid] = (data, out[rid])
+    if teams:
+        out.teams = tuple(teams)
+        if len(teams) > 1 or out:
+            _no_overlap(out, teams)
     return out
+
+
+def _no_overlap(single: dict[int, Command], teams: list[TeamCommand]) -> None:
+    """Refuse a robot commanded twice (by two team commands, or by one and its own command)."""
+    seen = set(single)
+    total = len(seen)
+    for team in teams:
+        seen.update(team.ids)
+        total += len(team.ids)
+        if len(seen) != total:
+            counted: set[int] = set(single)
+            for other in teams:
+                for rid in other.ids:
+                    if rid in counted:
+                        raise ResultError(f"robot {rid} got two commands")
+                    counted.add(rid)
+
+
+def _ids(allowed: frozenset[int]) -> str:
+    """The robots of a unit for a message: the list, or ranges (``[0-999, 2000]``) when long."""
+    ordered = sorted(allowed)
+    if len(ordered) <= 20:
+        return str(ordered)
+    runs: list[str] = []
+    start = prev = ordered[0]
+    for rid in [*ordered[1:], None]:
+        if rid is not None and rid == prev + 1:
+            prev = rid
+            continue
+        runs.append(str(start) if start == prev else f"{start}-{prev}")
+        if rid is not None:
+            start = prev = rid
+    text = ", ".join(runs)
+    return f"[{text[:200]}{'...' if len(text) > 200 else ''}]"
+
+
+def _parse_team(text: str) -> Any:
+    try:
+        return decode(text)
+    except DecodeError:
+        raise ResultError(f"a team command is not valid JSON: {text[:200]!r}") from None
+
+
+def _team(data: Any, allowed: frozenset[int]) -> TeamCommand:
+    """A validated team command whose robots are all the unit's, each once."""
+    kind = data.get("type") if isinstance(data, dict) else None
+    if kind not in TEAM_TYPES:
+        raise ResultError(f"a team command must come from lib.commands (go_to_each, hold_each), "
+                          f"got {short(data, 100)}")  # fmt: skip
+    ids = data.get("ids")
+    if isinstance(ids, list) and len(ids) > len(allowed):
+        raise ResultError(f"the {kind} command names {len(ids)} robots; this action has "
+                          f"{len(allowed)}")  # fmt: skip
+    try:
+        team = TEAM_ADAPTER.validate_python(data)
+    except pydantic.ValidationError as exc:
+        problems = "; ".join(
+            f"{'.'.join(str(p) for p in e['loc'])[:80] or 'command'}: {e['msg'][:200]}"
+            for e in exc.errors(include_url=False, include_input=False)[:5]
+        )
+        raise ResultError(f"the {kind} command is not valid ({problems})") from None
+    if not allowed.issuperset(team.ids):
+        rid = next(r for r in team.ids if r not in allowed)
+        raise ResultError(f"robot {rid} is not one of this action's robots {_ids(allowed)}")
+    if len(set(team.ids)) != len(team.ids):
+        seen: set[int] = set()
+        for rid in team.ids:
+            if rid in seen:
+                raise ResultError(f"robot {rid} got two commands")
+            seen.add(rid)
+    if isinstance(team, GoToEach) and team.tolerance > MAX_TOLERANCE_M:
+        raise ResultError(f"the go_to_each command has a tolerance of {team.tolerance:.3g} m; "
+                          f"at most {MAX_TOLERANCE_M:g} m is allowed")  # fmt: skip
+    return team
 
 
 def _parse(rid: int, text: str) -> Any:

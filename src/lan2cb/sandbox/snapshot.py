@@ -2,7 +2,10 @@
 
 The static scene (arena, regions, obstacles, robot and object properties) is rebuilt once from the
 world the host sends at start; every tick adds the dynamic part (time, robot and object positions,
-coverage). Everything a unit can reach is immutable: named tuples, tuples and views whose
+coverage). The dynamic part comes as one dict per robot and object, or in the compact form of
+large teams: ``"robots": {"id": [...], "position": [x0, y0, x1, ...], "velocity": [...],
+"heading": [...], "done": [...]}`` and ``"objects": {"id", "position", "velocity"}`` likewise
+(flat columns); robot and object views are built only when a unit asks for them. Everything a unit can reach is immutable: named tuples, tuples and views whose
 attributes cannot be set. Positions are (x, y) tuples in metres, velocities (vx, vy) in m/s, angles
 in radians.
 """
@@ -143,6 +146,8 @@ class Scene:
         "obstacles",
         "region_index",
         "regions",
+        "robot_order",
+        "robot_rows",
         "robots",
         "world",
     )  # fmt: skip
@@ -164,6 +169,8 @@ class Scene:
             for r in world.robots
         }  # fmt: skip
         self.objects = {o.id: (o.kind, o.color, float(o.radius)) for o in world.objects}
+        self.robot_order = [r.id for r in world.robots]
+        self.robot_rows = {rid: i for i, rid in enumerate(self.robot_order)}
 
 
 class StateView(_Frozen):
@@ -186,14 +193,15 @@ class StateView(_Frozen):
         far = [r.id for r in state.robots if state.region(0).distance(r.position) > 1.0]
     """
 
-    __slots__ = ("_by_id", "_coverage", "_data", "_nodes", "_objects", "_objects_by_id",
+    __slots__ = ("_by_id", "_coverage", "_data", "_lazy", "_nodes", "_objects", "_objects_by_id",
                  "_robots", "_scene")  # fmt: skip
 
     def __init__(self, scene: Scene, data: dict[str, Any]) -> None:
         put = object.__setattr__
         put(self, "_scene", scene)
         put(self, "_data", data)
-        for name in ("_robots", "_by_id", "_objects", "_objects_by_id", "_coverage", "_nodes"):
+        for name in ("_robots", "_by_id", "_objects", "_objects_by_id", "_coverage", "_nodes",
+                     "_lazy"):  # fmt: skip
             put(self, name, None)
 
     @property
@@ -230,25 +238,66 @@ class StateView(_Frozen):
     def robots(self) -> tuple[RobotView, ...]:
         """Every robot at this tick, in world order."""
         if self._robots is None:
-            static = self._scene.robots
-            views = []
-            for r in self._data.get("robots", ()):
-                rid = int(r["id"])
-                kind, radius, vmax, amax, turn, sense, color, start = static[rid]
-                px, py = r["position"]
-                vx, vy = r.get("velocity") or (0.0, 0.0)
-                vx, vy = float(vx), float(vy)
-                heading = float(r.get("heading", 0.0))
-                done = r.get("done") is True
-                views.append(RobotView(rid, kind, (float(px), float(py)), (vx, vy), heading,
-                                       radius, vmax, amax, turn, sense, color,
-                                       math.hypot(vx, vy), start, done))  # fmt: skip
+            raw = self._data.get("robots", ())
+            if type(raw) is dict:
+                views = self._compact_robots(raw)
+            else:
+                views = [self._robot_view(r) for r in raw]
             object.__setattr__(self, "_robots", tuple(views))
         return self._robots  # type: ignore[return-value]
+
+    def _robot_view(self, r: dict[str, Any]) -> RobotView:
+        """The view of one robot of the per-robot form."""
+        rid = int(r["id"])
+        kind, radius, vmax, amax, turn, sense, color, start = self._scene.robots[rid]
+        px, py = r["position"]
+        vx, vy = r.get("velocity") or (0.0, 0.0)
+        vx, vy = float(vx), float(vy)
+        heading = float(r.get("heading", 0.0))
+        done = r.get("done") is True
+        return RobotView(rid, kind, (float(px), float(py)), (vx, vy), heading, radius, vmax,
+                         amax, turn, sense, color, math.hypot(vx, vy), start, done)  # fmt: skip
+
+    def _compact_robots(self, cols: dict[str, Any]) -> list[RobotView]:
+        """Every robot's view from the compact form, in one pass (as :meth:`_robot_at` for each)."""
+        static = self._scene.robots
+        ids = cols["id"]
+        n = len(ids)
+        pos = list(map(float, cols["position"]))
+        vel = list(map(float, cols.get("velocity") or ())) or [0.0] * (2 * n)
+        heads = list(map(float, cols.get("heading") or ())) or [0.0] * n
+        dones = cols.get("done") or [False] * n
+        make = tuple.__new__
+        hypot = math.hypot
+        views = []
+        for i, rid in enumerate(ids):
+            kind, radius, vmax, amax, turn, sense, color, start = static[int(rid)]
+            vx, vy = vel[2 * i], vel[2 * i + 1]
+            views.append(make(RobotView, (int(rid), kind, (pos[2 * i], pos[2 * i + 1]), (vx, vy),
+                                          heads[i], radius, vmax, amax, turn, sense, color,
+                                          hypot(vx, vy), start, dones[i] is True)))  # fmt: skip
+        return views
+
+    def _robot_at(self, i: int) -> RobotView:
+        """The view of robot row ``i`` of the compact form (the same as the per-robot form's)."""
+        cols = self._data["robots"]
+        rid = int(cols["id"][i])
+        kind, radius, vmax, amax, turn, sense, color, start = self._scene.robots[rid]
+        pos, vel = cols["position"], cols.get("velocity")
+        px, py = float(pos[2 * i]), float(pos[2 * i + 1])
+        vx, vy = (float(vel[2 * i]), float(vel[2 * i + 1])) if vel else (0.0, 0.0)
+        heads, dones = cols.get("heading"), cols.get("done")
+        heading = float(heads[i]) if heads else 0.0
+        done = bool(dones) and dones[i] is True
+        return RobotView(rid, kind, (px, py), (vx, vy), heading, radius, vmax, amax, turn, sense,
+                         color, math.hypot(vx, vy), start, done)  # fmt: skip
 
     @property
     def robot_ids(self) -> tuple[int, ...]:
         """Robot ids, in world order."""
+        raw = self._data.get("robots", ())
+        if type(raw) is dict and self._robots is None:
+            return tuple(int(rid) for rid in raw["id"])
         return tuple(r.id for r in self.robots)
 
     @property
@@ -257,11 +306,18 @@ class StateView(_Frozen):
         if self._objects is None:
             static = self._scene.objects
             views = []
-            for o in self._data.get("objects", ()):
-                oid = int(o["id"])
+            raw = self._data.get("objects", ())
+            if type(raw) is dict:  # the compact form: flat columns
+                pos, vel = raw["position"], raw.get("velocity")
+                rows = [(oid, (pos[2 * j], pos[2 * j + 1]),
+                         (vel[2 * j], vel[2 * j + 1]) if vel else None)
+                        for j, oid in enumerate(raw["id"])]  # fmt: skip
+            else:
+                rows = [(o["id"], o["position"], o.get("velocity")) for o in raw]
+            for oid_raw, (px, py), velocity in rows:
+                oid = int(oid_raw)
                 kind, color, radius = static[oid]
-                px, py = o["position"]
-                vx, vy = o.get("velocity") or (0.0, 0.0)
+                vx, vy = velocity or (0.0, 0.0)
                 views.append(ObjectView(oid, kind, color, (float(px), float(py)),
                                         (float(vx), float(vy)), radius))  # fmt: skip
             object.__setattr__(self, "_objects", tuple(views))
@@ -273,6 +329,9 @@ class StateView(_Frozen):
         Example:
             p = state.robot(0).position
         """
+        raw = self._data.get("robots", ())
+        if type(raw) is dict and self._robots is None:  # one view, without building them all
+            return self._compact_robot(raw, robot_id)
         if self._by_id is None:
             object.__setattr__(self, "_by_id", {r.id: r for r in self.robots})
         try:
@@ -280,6 +339,29 @@ class StateView(_Frozen):
         except (KeyError, TypeError):
             pass
         raise KeyError(f"no robot with id {robot_id!r:.40}")  # no __context__
+
+    def _compact_robot(self, cols: dict[str, Any], robot_id: int) -> RobotView:
+        """One robot's view from the compact form (rows by id, the views built so far)."""
+        lazy = self._lazy
+        if lazy is None:
+            ids = cols["id"]
+            scene = self._scene
+            rows = (
+                scene.robot_rows if ids == scene.robot_order else {r: i for i, r in enumerate(ids)}
+            )
+            lazy = (rows, {})
+            object.__setattr__(self, "_lazy", lazy)
+        rows, views = lazy
+        try:
+            i = rows[robot_id]
+        except (KeyError, TypeError):
+            i = None
+        if i is None:
+            raise KeyError(f"no robot with id {robot_id!r:.40}")  # no __context__
+        view = views.get(i)
+        if view is None:
+            view = views[i] = self._robot_at(i)
+        return view  # type: ignore[no-any-return]
 
     def object(self, object_id: int) -> ObjectView:
         """The ObjectView with this id (KeyError if there is none).

@@ -11,6 +11,7 @@ from typing import Any
 
 from pydantic import BaseModel
 
+from ..behaviors.commands import GoToEach, HoldEach
 from .allowed import make_builtins
 from .gate import check_unit
 from .library import LibObject, Namespace, math_namespace
@@ -221,31 +222,26 @@ class Unit:
             return self.error(exc, type(exc).__name__, _message(exc))
 
     def wire_value(self, value: Any) -> bytes:
-        """The JSON of a return value (the host checks types and commands again)."""
+        """The JSON of a return value (the host checks types and commands again).
+
+        An execute result goes as ``[[robot_id, command text], ...]``; a team command
+        (``lib.commands.go_to_each``...) as one ``["*", command text]`` entry, its ids and
+        coordinates flat lists inside its text; a list of results as all their entries."""
         if self.kind != "execute":
             if type(value) is bool:
                 return b"true" if value else b"false"
             raise UnitFault("bad_return", f"{self.kind} must return True or False, "
                             f"got {_describe(value)}")  # fmt: skip
-        if not isinstance(value, dict):
-            raise UnitFault("bad_return", "execute must return a dict {robot_id: command}, "
-                            f"got {_describe(value)}")  # fmt: skip
-        parts = []
-        for key, cmd in value.items():
-            if type(key) is int and -(2**62) < key < 2**62:
-                key_json = str(key).encode()
-            elif isinstance(key, int) and not isinstance(key, bool):
-                raise UnitFault("bad_return", f"robot id {_describe(key)} is not a robot id")
-            elif isinstance(key, bool | int | str):
-                try:
-                    key_json = encode_strict(key if isinstance(key, str | bool) else int(key))
-                except (TypeError, ValueError):
-                    raise UnitFault(
-                        "bad_return", f"robot id {_describe(key)} is not a robot id"
-                    ) from None
-            else:
-                raise UnitFault("bad_return", f"robot ids must be ints, got {_describe(key)}")
-            parts.append(b"[" + key_json + b"," + _command_json(key, cmd) + b"]")
+        parts: list[bytes] = []
+        if type(value) is list or type(value) is tuple:
+            for item in value:
+                if not (isinstance(item, dict) or _team(item)):
+                    raise UnitFault("bad_return", f"{_RETURNS}; the list holds {_describe(item)}")
+                _wire_part(item, parts)
+        elif isinstance(value, dict) or _team(value):
+            _wire_part(value, parts)
+        else:
+            raise UnitFault("bad_return", f"{_RETURNS}, got {_describe(value)}")
         text = b"[" + b",".join(parts) + b"]"
         if len(text) > MAX_RESULT_CHARS:
             raise UnitFault("bad_return", f"execute returned too much data ({len(text)} bytes)")
@@ -336,6 +332,43 @@ def check_memory(memory: Any) -> bytes:
         raise UnitFault("bad_memory", f"memory is too large ({len(text)} characters as JSON; "
                         f"at most {MAX_MEMORY_CHARS})")  # fmt: skip
     return text
+
+
+_RETURNS = (
+    "execute must return a dict {robot_id: command}, a team command "
+    "(lib.commands.go_to_each, hold_each) or a list of them"
+)
+
+
+def _team(value: Any) -> bool:
+    """Whether ``value`` is a team command from ``lib.commands``."""
+    return isinstance(value, LibObject) and isinstance(value._obj, GoToEach | HoldEach)
+
+
+def _wire_part(value: Any, parts: list[bytes]) -> None:
+    """Append the wire entries of a dict ``{robot_id: command}`` or of a team command."""
+    if not isinstance(value, dict):
+        parts.append(b'["*",' + _model_json(value._obj) + b"]")
+        return
+    for key, cmd in value.items():
+        if type(key) is int and -(2**62) < key < 2**62:
+            key_json = str(key).encode()
+        elif isinstance(key, int) and not isinstance(key, bool):
+            raise UnitFault("bad_return", f"robot id {_describe(key)} is not a robot id")
+        elif isinstance(key, bool | int | str) and key != "*":
+            try:
+                key_json = encode_strict(key if isinstance(key, str | bool) else int(key))
+            except (TypeError, ValueError):
+                raise UnitFault(
+                    "bad_return", f"robot id {_describe(key)} is not a robot id"
+                ) from None
+        else:
+            raise UnitFault("bad_return", f"robot ids must be ints, got {_describe(key)}")
+        if _team(cmd):
+            raise UnitFault("bad_return", f"the command for robot {key!r:.40} is a team command "
+                            f"({cmd._obj.type}); return it on its own or in a list, not as "
+                            "one robot's command")  # fmt: skip
+        parts.append(b"[" + key_json + b"," + _command_json(key, cmd) + b"]")
 
 
 def _command_json(key: Any, cmd: Any) -> bytes:

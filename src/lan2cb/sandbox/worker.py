@@ -8,7 +8,8 @@ working directory and only its pipes (plus the progress board) open. In order, i
    can never corrupt the protocol) and reads the ``init`` message with the trusted world;
 3. imports the behavior packs the message names (:func:`lan2cb.behaviors.packs.import_pack_file`),
    builds the static scene and ``lib`` (with ``lib.<pack>`` for each), warms up lazy caches;
-4. hardens itself (:func:`lan2cb.sandbox.harden.harden`) and answers ``ready`` with the report;
+4. moves everything built so far out of the garbage collector's sight (``gc.freeze``), hardens
+   itself (:func:`lan2cb.sandbox.harden.harden`) and answers ``ready`` with the report;
 5. only then compiles and runs generated code, one JSON message at a time, until stdin closes.
 """
 
@@ -16,6 +17,7 @@ from __future__ import annotations
 
 import argparse
 import contextlib
+import gc
 import mmap
 import os
 import sys
@@ -267,6 +269,11 @@ def main(argv: list[str] | None = None) -> int:
     except PackError as exc:  # reported in place of the hardening report: the host stops
         _write_all(out_fd, encode({"ready": {"pack_error": clean_text(str(exc))[:2000]}}))
         return 3
+    # Everything built so far (modules, the scene, lib) lives as long as the worker: the cyclic
+    # garbage collector stops scanning it, so a collection while a unit runs costs in proportion
+    # to what the units made, not to the whole heap (a full one was ~0.15 s with the libraries).
+    gc.collect()
+    gc.freeze()
     report = harden(int(init.get("memory_limit_mb", 1024)))
     report["lib_errors"] = worker.lib_errors
     _write_all(out_fd, encode({"ready": report}))
