@@ -230,3 +230,17 @@ def test_an_executive_run_with_go_to_each_reaches_the_ring_and_repeats_exactly(
     assert all(first.controller.reached(r.id) for r in first.world.robots)
     again = ring_run(tmp_path / "b")
     assert first.sim.trajectory == again.sim.trajectory  # bit for bit
+
+
+def test_team_commands_are_shown_to_large_teams_only() -> None:
+    """The code prompts' knowledge base: team commands for teams over LARGE_TEAM robots; small
+    missions' prompts stay as they were (the full knowledge base always lists them)."""
+    from lan2cb.behaviors.commands import LARGE_TEAM
+    from lan2cb.behaviors.knowledge import knowledge_base, knowledge_base_compact
+
+    small = knowledge_base_compact(large_team=False)
+    large = knowledge_base_compact(large_team=True)
+    assert "go_to_each" not in small and "hold_each" not in small
+    assert "lib.commands.go_to_each(ids, points" in large and "lib.commands.hold_each(ids)" in large
+    assert "go_to_each" in knowledge_base()
+    assert LARGE_TEAM == 24

@@ -1,9 +1,5 @@
 """Commands: what execution code returns for each of its robots, ``{robot_id: command}``.
 
-A team command (:func:`go_to_each`, :func:`hold_each`) drives many robots at once: return it
-instead of the dict, or several of them (and dicts) in a list, e.g.
-``return [go_to_each(ids, goals), {7: hold()}]``; a robot may get only one command per step.
-
 The runtime's controller tracks a command until a new one arrives (returning the same command every
 step keeps its progress along a path; a different one restarts it); the safety shield may slow or
 stop any robot. A robot's ``command_done`` in the state tells when its command is complete. When a
@@ -126,6 +122,11 @@ TeamCommand = Annotated[GoToEach | HoldEach, Field(discriminator="type")]
 TEAM_ADAPTER: TypeAdapter[GoToEach | HoldEach] = TypeAdapter(TeamCommand)
 TEAM_TYPES = ("go_to_each", "hold_each")
 """The ``type`` of every team command."""
+LARGE_TEAM_MEMBERS = frozenset({"go_to_each", "hold_each"})
+"""Members the code prompts' knowledge base shows only for large teams
+(:func:`lan2cb.behaviors.knowledge.knowledge_base_compact`); the full knowledge base shows all."""
+LARGE_TEAM = 24
+"""A team of more than this many robots is large (as for the world text's groups)."""
 
 
 def go_to(point: Sequence[float], speed: float | None = None, tolerance: float = 0.05) -> GoTo:
@@ -209,23 +210,20 @@ def go_to_each(
 ) -> GoToEach:
     """Team command: robot ``ids[i]`` drives in a straight line to ``points[i]`` and stops there.
 
-    One command for many robots (as go_to for each, but far cheaper for large teams). Return it
-    on its own, or in a list with other team commands and {robot_id: command} dicts; the robots
-    must be the action's own and each may appear once. Return the same command every step: an
-    unchanged goal keeps the robot's progress.
+    As go_to for each robot, far cheaper for large teams. Return a team command instead of the
+    {robot_id: command} dict, or a list of team commands and dicts; one command per robot.
 
     Args:
-        ids: the robots, each at most once.
-        points: one destination (x, y) per robot, metres, in the order of ``ids``.
-        speed: cruise speed of every robot, m/s (None = each robot's max speed; never above it).
-        tolerance: a point counts as reached within this distance, metres.
+        ids: the action's robots, each once.
+        points: one (x, y) per robot, in the order of ``ids``.
+        speed: m/s for all (None = each robot's max).
+        tolerance: reached within this distance.
 
     Returns:
         A GoToEach team command.
 
     Example:
-        ring = [(c[0] + 3 * math.cos(2 * math.pi * k / len(ids)), c[1] + 3 * math.sin(2 * math.pi * k / len(ids))) for k in range(len(ids))]
-        return go_to_each(ids, ring, speed=0.5)
+        return go_to_each(state.node(3).robot_ids, goals, speed=0.5)
     """
     name = "go_to_each"
     team = _team_ids(name, ids)
@@ -262,7 +260,7 @@ def hold_each(ids: Sequence[int]) -> HoldEach:
     """Team command: every robot of ``ids`` stands still.
 
     Args:
-        ids: the robots, each at most once.
+        ids: the robots, each once.
 
     Returns:
         A HoldEach team command.

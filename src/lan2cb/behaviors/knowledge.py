@@ -232,10 +232,12 @@ def _compact_intro(doc: str) -> str:
     return re.sub(r":\w+:`([^`]+)`", r"\1", intro).replace("``", "")
 
 
-def knowledge_base_compact(packs: Sequence[Pack] = ()) -> str:
+def knowledge_base_compact(packs: Sequence[Pack] = (), *, large_team: bool = True) -> str:
     """The knowledge base in compact form (same members, shorter text): what code prompts show.
 
-    Behavior packs (``lib.<pack>``) follow the built-in parts, rendered the same way."""
+    Behavior packs (``lib.<pack>``) follow the built-in parts, rendered the same way. Without
+    ``large_team`` the members only large teams need (a module's ``LARGE_TEAM_MEMBERS``: the team
+    commands) are left out, so small missions' prompts do not carry them."""
     parts = [
         f"# Meta behavior library (lib): {', '.join(_lib_names(packs))}."
         " Points are (x, y) tuples in metres, speeds m/s, angles radians."
@@ -245,8 +247,10 @@ def knowledge_base_compact(packs: Sequence[Pack] = ()) -> str:
         parts.append(f"\n## lib.{modname}: {title}")
         if module.__doc__:
             parts.append(_compact_intro(module.__doc__))
+        skip = frozenset() if large_team else getattr(module, "LARGE_TEAM_MEMBERS", frozenset())
         for name, obj in public_members(module):
-            parts.append(_without_units(render_compact(f"lib.{modname}", name, obj)))
+            if name not in skip:
+                parts.append(_without_units(render_compact(f"lib.{modname}", name, obj)))
     for pack in packs:
         parts.append(f"\n## lib.{pack.name}: {pack.title}")
         parts.append(pack_line(pack))

@@ -13,6 +13,7 @@ import re
 from dataclasses import dataclass
 from typing import Any
 
+from ..behaviors.commands import LARGE_TEAM
 from ..behaviors.knowledge import knowledge_base_compact
 from ..bt import Node, render_text
 from ..bt.render import compact_ids
@@ -138,7 +139,11 @@ class CodeGenerator:
         # with prefix caching reuse it): contract, allowed Python, state reference, library
         common = {"state_reference": state_reference(), "allowed_python": allowed_python()}
         self.system = dialogue.prompts.render(
-            "code_system", knowledge_base=knowledge_base_compact(sandbox.packs), **common
+            "code_system",
+            knowledge_base=knowledge_base_compact(
+                sandbox.packs, large_team=world is None or len(world.robots) > LARGE_TEAM
+            ),
+            **common,
         )
         self.system_conditions = dialogue.prompts.render("code_system", knowledge_base="", **common)
 
