@@ -50,10 +50,12 @@ def _parse_text(text: str) -> list[int]:
 
 def parse_ids(value: Any) -> list[int] | None:
     """The ids a range text, or a list mixing ids and range texts, stands for (duplicates kept, in
-    order); None when ``value`` holds no range text (the caller validates it as a plain list).
+    order; other items of a list kept as they are); None when ``value`` holds no range text (the
+    caller validates it as a plain list).
 
     Raises:
-        IdRangeError: a text that is not a range (the message shows the accepted form).
+        IdRangeError: a text that is not a range (the message shows the accepted form), or ranges
+            standing for more than :data:`MAX_RANGE_IDS` ids in all.
     """
     if isinstance(value, str):
         return None if value.strip().isdigit() else _parse_text(value)
@@ -61,18 +63,20 @@ def parse_ids(value: Any) -> list[int] | None:
         isinstance(v, str) and not v.strip().isdigit() for v in value
     ):
         out: list[Any] = []
-        for v in value:
+        for v in value:  # one text at a time, so many long ranges stop at the limit
             if isinstance(v, str) and not v.strip().isdigit():
                 out.extend(_parse_text(v))
+                if len(out) > MAX_RANGE_IDS:
+                    raise IdRangeError(f"the ranges stand for more than {MAX_RANGE_IDS} ids")
             else:
                 out.append(v)
         return out
     return None
 
 
-def format_ids(ids: Iterable[int], *, min_run: int = 3) -> str:
-    """Ids as a compact text: runs of ``min_run`` or more consecutive ids as ``a-b``, in the
-    given order (``[0, 1, 2, 3, 7]`` -> ``"0-3, 7"``; ``[]`` -> ``""``)."""
+def format_ids(ids: Iterable[int], *, min_run: int = 3, dash: str = "-") -> str:
+    """Ids as a compact text: runs of ``min_run`` or more consecutive ids as ``a-b`` (``dash``
+    between them), in the given order (``[0, 1, 2, 3, 7]`` -> ``"0-3, 7"``; ``[]`` -> ``""``)."""
     items = list(ids)
     parts: list[str] = []
     i = 0
@@ -81,7 +85,7 @@ def format_ids(ids: Iterable[int], *, min_run: int = 3) -> str:
         while j + 1 < len(items) and items[j + 1] == items[j] + 1:
             j += 1
         if j - i + 1 >= min_run:
-            parts.append(f"{items[i]}-{items[j]}")
+            parts.append(f"{items[i]}{dash}{items[j]}")
         else:
             parts.extend(str(x) for x in items[i : j + 1])
         i = j + 1

@@ -23,7 +23,8 @@ __all__ = [
 _MAX_LISTED = 12
 
 
-def _ids_text(ids: Iterable[int]) -> str:
+def listed_ids(ids: Iterable[int]) -> str:
+    """Sorted ids for a problem's message: the first 12, then ``...`` (``none`` for no ids)."""
     ids = sorted(ids)
     shown = ", ".join(str(i) for i in ids[:_MAX_LISTED])
     return shown + (", ..." if len(ids) > _MAX_LISTED else "") if ids else "none"
@@ -154,7 +155,7 @@ def _world_problems(node: Node, world: World) -> list[Problem]:
                 Problem(
                     node.label,
                     f"unknown {what} {ids_word} {_some(unknown, 'ids')} ({what} ids in the "
-                    f"world: {_ids_text(known[what])})",
+                    f"world: {listed_ids(known[what])})",
                 )
             )
         if twice:

@@ -32,7 +32,7 @@ from pydantic import (
     field_validator,
 )
 
-from ..idranges import MAX_RANGE_IDS, IdRangeError, parse_ids
+from ..idranges import IdRangeError, parse_ids
 from ..jsontext import integer_id, reply_error
 from ..world.model import Point
 
@@ -58,18 +58,8 @@ def expand_ranges(value: Any) -> Any:
     Example:
         expand_ranges([0, "2-3"])  # -> [0, 2, 3]
     """
-    if not isinstance(value, list):
-        ids = parse_ids(value)
-        return value if ids is None else ids
-    if parse_ids([v for v in value if isinstance(v, str)]) is None:
-        return value  # no range text: validated as a plain list
-    out: list[Any] = []
-    for v in value:  # one text at a time, so many long ranges stop at the limit
-        part = parse_ids(v) if isinstance(v, str) else None
-        out.extend([v] if part is None else part)
-        if len(out) > MAX_RANGE_IDS:
-            raise IdRangeError(f"the ranges stand for more than {MAX_RANGE_IDS} ids")
-    return out
+    ids = parse_ids(value)
+    return value if ids is None else ids
 
 
 def expand_ids(value: Any) -> Any:

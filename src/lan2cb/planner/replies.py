@@ -35,6 +35,7 @@ import networkx as nx
 import pydantic
 from pydantic import BaseModel, BeforeValidator, ConfigDict, Field, field_validator, model_validator
 
+from ..bt.checks import listed_ids
 from ..bt.model import STATUSES, expand_ids, expand_ranges
 from ..bt.render import compact_ids
 from ..errors import Problem, ValidationError
@@ -282,11 +283,6 @@ def parse_reply(model: type[M], text: str, key: str, what: str) -> M:
         raise ValidationError(reply_problems(err)) from None
 
 
-def _ids_text(ids: list[int]) -> str:
-    shown_ids = ", ".join(str(i) for i in ids[:12])
-    return shown_ids + (", ..." if len(ids) > 12 else "")
-
-
 def check_dependencies(reply: DependencyReply) -> list[Problem]:
     """The whole-reply rules of a dependency analysis: unique task ids, edges naming known tasks,
     and no cycle (one problem per group of tasks that wait for each other, naming a cycle).
@@ -316,7 +312,7 @@ def check_dependencies(reply: DependencyReply) -> list[Problem]:
         for where, ref in refs:
             if ref not in known:
                 problems.append(
-                    Problem(where, f"unknown task id {ref} (task ids: {_ids_text(sorted(known))})")
+                    Problem(where, f"unknown task id {ref} (task ids: {listed_ids(known)})")
                 )
         for ref in edge.after:
             if ref in known and edge.task in known:

@@ -124,16 +124,18 @@ class FleetPlant:
             self._link.writer(fleet.command_topic(r.id), Twist, cq.reliability, cq.depth)
             for r in self._robots
         ]
+        self._pose_topics = [fleet.pose_topic(r.id) for r in self._robots]
+        self._object_topics = {o.id: fleet.object_topic(o.id) for o in world.objects
+                               if o.id in fleet.objects}  # fmt: skip
         self._robot_in = [
-            self._link.reader(fleet.pose_topic(r.id), _pose_type(fleet.robots[r.id].pose.message),
+            self._link.reader(topic, _pose_type(fleet.robots[r.id].pose.message),
                               pq.reliability, pq.depth)
-            for r in self._robots
+            for r, topic in zip(self._robots, self._pose_topics, strict=True)
         ]  # fmt: skip
         self._object_in = {
-            o.id: self._link.reader(fleet.object_topic(o.id), _pose_type(fleet.objects[o.id].message),
-                                    pq.reliability, pq.depth)
-            for o in world.objects
-            if o.id in fleet.objects
+            oid: self._link.reader(topic, _pose_type(fleet.objects[oid].message),
+                                   pq.reliability, pq.depth)
+            for oid, topic in self._object_topics.items()
         }  # fmt: skip
         self._robot_pose: list[PoseSample | None] = [None] * len(self._robots)
         self._robot_prev: list[PoseSample | None] = [None] * len(self._robots)
@@ -184,13 +186,13 @@ class FleetPlant:
     def missing(self) -> list[str]:
         """The robots and objects with no pose yet, as ``robot 1 (rt/robot1/odom)`` texts."""
         out = [
-            f"robot {r.id} ({self.fleet.pose_topic(r.id)})"
-            for r, p in zip(self._robots, self._robot_pose, strict=True)
+            f"robot {r.id} ({topic})"
+            for r, p, topic in zip(self._robots, self._robot_pose, self._pose_topics, strict=True)
             if p is None
         ]
         out += [
-            f"object {oid} ({self.fleet.object_topic(oid)})"
-            for oid in self._object_in
+            f"object {oid} ({topic})"
+            for oid, topic in self._object_topics.items()
             if oid not in self._object_pose
         ]
         return out
@@ -348,10 +350,10 @@ class FleetPlant:
 
     def _check_stale(self) -> None:
         now, limit = time.monotonic(), self.fleet.stale_pose_s
-        entities = [("robot", r.id, p, self.fleet.pose_topic(r.id))
-                    for r, p in zip(self._robots, self._robot_pose, strict=True)]  # fmt: skip
-        entities += [("object", oid, self._object_pose.get(oid), self.fleet.object_topic(oid))
-                     for oid in self._object_in]  # fmt: skip
+        entities = [("robot", r.id, p, topic) for r, p, topic
+                    in zip(self._robots, self._robot_pose, self._pose_topics, strict=True)]  # fmt: skip
+        entities += [("object", oid, self._object_pose.get(oid), topic)
+                     for oid, topic in self._object_topics.items()]  # fmt: skip
         for what, eid, pose, topic in entities:
             age = math.inf if pose is None else now - pose.received
             key = (what, eid)

@@ -44,6 +44,7 @@ from ..behaviors.commands import (
     HoldEach,
     Velocity,
 )
+from ..idranges import format_ids
 from .protocol import DecodeError, decode, finite_json
 
 Command = GoTo | FollowPath | Velocity | Hold
@@ -477,16 +478,7 @@ def _ids(allowed: frozenset[int]) -> str:
     ordered = sorted(allowed)
     if len(ordered) <= 20:
         return str(ordered)
-    runs: list[str] = []
-    start = prev = ordered[0]
-    for rid in [*ordered[1:], None]:
-        if rid is not None and rid == prev + 1:
-            prev = rid
-            continue
-        runs.append(str(start) if start == prev else f"{start}-{prev}")
-        if rid is not None:
-            start = prev = rid
-    text = ", ".join(runs)
+    text = format_ids(ordered, min_run=2)
     return f"[{text[:200]}{'...' if len(text) > 200 else ''}]"
 
 
@@ -510,11 +502,7 @@ def _team(data: Any, allowed: frozenset[int]) -> TeamCommand:
     try:
         team = TEAM_ADAPTER.validate_python(data)
     except pydantic.ValidationError as exc:
-        problems = "; ".join(
-            f"{'.'.join(str(p) for p in e['loc'])[:80] or 'command'}: {e['msg'][:200]}"
-            for e in exc.errors(include_url=False, include_input=False)[:5]
-        )
-        raise ResultError(f"the {kind} command is not valid ({problems})") from None
+        raise ResultError(f"the {kind} command is not valid ({_problems(exc)})") from None
     if not allowed.issuperset(team.ids):
         rid = next(r for r in team.ids if r not in allowed)
         raise ResultError(f"robot {rid} is not one of this action's robots {_ids(allowed)}")
@@ -528,6 +516,14 @@ def _team(data: Any, allowed: frozenset[int]) -> TeamCommand:
         raise ResultError(f"the go_to_each command has a tolerance of {team.tolerance:.3g} m; "
                           f"at most {MAX_TOLERANCE_M:g} m is allowed")  # fmt: skip
     return team
+
+
+def _problems(exc: pydantic.ValidationError) -> str:
+    """The first five problems of a command's validation, one short clause each."""
+    return "; ".join(
+        f"{'.'.join(str(p) for p in e['loc'])[:80] or 'command'}: {e['msg'][:200]}"
+        for e in exc.errors(include_url=False, include_input=False)[:5]
+    )
 
 
 def _parse(rid: int, text: str) -> Any:
@@ -562,11 +558,7 @@ def _command(rid: int, data: Any) -> Command:
     try:
         command = COMMAND_ADAPTER.validate_python(data)
     except pydantic.ValidationError as exc:
-        problems = "; ".join(
-            f"{'.'.join(str(p) for p in e['loc'])[:80] or 'command'}: {e['msg'][:200]}"
-            for e in exc.errors(include_url=False, include_input=False)[:5]
-        )
-        raise ResultError(f"the command for robot {rid} is not valid ({problems})") from None
+        raise ResultError(f"the command for robot {rid} is not valid ({_problems(exc)})") from None
     check_caps(rid, command)
     return command
 

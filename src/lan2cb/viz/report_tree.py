@@ -9,6 +9,7 @@ import math
 from collections.abc import Iterator
 from typing import Any
 
+from ..idranges import format_ids
 from .palette import status_colors
 
 __all__ = ["build_timeline", "ids_text", "status_colors", "tree_view"]
@@ -28,15 +29,7 @@ def ids_text(ids: list[Any]) -> str:
     """
     if not all(isinstance(i, int) and not isinstance(i, bool) for i in ids):
         return ", ".join(str(i) for i in ids)
-    parts: list[str] = []
-    i = 0
-    while i < len(ids):
-        j = i
-        while j + 1 < len(ids) and ids[j + 1] == ids[j] + 1:
-            j += 1
-        parts.append(f"{ids[i]}–{ids[j]}" if j - i >= 2 else ", ".join(map(str, ids[i : j + 1])))
-        i = j + 1
-    return ", ".join(parts)
+    return format_ids(ids, dash="–")
 
 
 def _walk(node: dict[str, Any], depth: int = 0) -> Iterator[tuple[int, dict[str, Any]]]:
