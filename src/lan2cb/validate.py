@@ -62,19 +62,10 @@ def is_fleet_data(data: object) -> bool:
     )
 
 
-def _world_of(path: Path) -> World:
-    """The world of a world file, a mission.yaml or a mission folder."""
-    from .mission import mission_path
-
-    if path.is_dir() or is_mission_data(read_yaml(path)):
-        return load_mission(mission_path(path)).world
-    return load_world(path)
-
-
 def _validate_fleet(p: Path, against: Path | None) -> str:
     from .ros2.fleet import load_fleet
 
-    world = _world_of(against) if against is not None else None
+    world = load_world(against) if against is not None else None  # a world file or a mission
     fleet = load_fleet(p, world)
     what = f"fleet file for {len(fleet.robots)} robots, {len(fleet.objects)} objects on DDS domain {fleet.domain}"
     return f"ok: {p}: {what}" + (f", matches {against}" if against is not None else "")
