@@ -88,7 +88,7 @@ class Worker:
 
     def __init__(self, init: dict[str, Any], progress: Progress) -> None:
         self.progress = progress
-        self.world = world_from_data(init["world"])
+        self.world = world_from_data(init["world"], checked=True)  # the host checked it
         self.scene = Scene(self.world)
         packs = [(str(spec["name"]), import_pack_file(str(spec["name"]), str(spec["origin"]),
                                                       bool(spec["package"])))

@@ -112,20 +112,34 @@ def _prefixed(problems: list[Problem], prefix: str) -> list[Problem]:
     return [Problem(f"{prefix}.{p.path}" if p.path else prefix, p.reason) for p in problems]
 
 
-def world_from_data(data: Any, prefix: str = "") -> World:
+def world_from_data(data: Any, prefix: str = "", *, checked: bool = False) -> World:
     """Validate plain data (as read from YAML or JSON) into a :class:`World`.
 
     Raises :class:`ValidationError` listing every problem in one pass: field problems first, then
     the whole-scene problems (duplicate ids, regions outside the arena, ...) among the parts that
     are sound on their own (see :func:`scene_parts`).
+
+    Args:
+        data: the world data.
+        prefix: field path prefixed to every problem (``world`` for a mission's inline world).
+        checked: the data is a world this program validated already (the sandbox worker's copy
+            of the host's world, say): fields are still validated, the whole-scene checks are
+            skipped. Never for data from a file, a user or a model.
+
+    Example:
+        world = world_from_data(yaml.safe_load(text))
     """
     if not isinstance(data, dict):
         raise ValidationError([Problem(prefix, "expected a mapping with 'arena' and 'robots'")])
     try:
         world = World.model_validate(data)
     except pydantic.ValidationError as err:
-        problems = problems_from_pydantic(err) + check_parts(scene_parts(data))
+        problems = problems_from_pydantic(err)
+        if not checked:
+            problems += check_parts(scene_parts(data))
         raise ValidationError(_prefixed(problems, prefix)) from None
+    if checked:
+        return world
     problems = check_world(world)
     if problems:
         raise ValidationError(_prefixed(problems, prefix))
