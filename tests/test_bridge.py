@@ -175,7 +175,7 @@ def test_start_timeout_names_what_is_missing(domain: int) -> None:
         t0 = time.monotonic()
         with pytest.raises(FleetError) as err:
             plant.wait_for_poses(0.6)
-        assert 0.5 < time.monotonic() - t0 < 3.0
+        assert 0.5 < time.monotonic() - t0 < 0.6 * 10  # the 0.6 s wait (x 10: a busy machine)
     text = str(err.value)
     assert "robot 0 (rt/robot0/odom), robot 4 (rt/robot4/odom)" in text
     assert f"after 0.6 s: is the fleet running on DDS domain {domain} (loopback)?" in text

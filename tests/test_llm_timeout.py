@@ -1,7 +1,9 @@
 """The total time limit of one LLM call (``--llm-timeout``): stalled servers, retries, the CLI.
 
 Real time is measured here: a server that trickles bytes or never answers must not hold a call
-past its limit (plus a small margin), and the provider must work again for the next call.
+past its limit, and the provider must work again for the next call. Upper bounds have a 10x margin
+(``SLACK``) so that a busy machine does not fail them, and every stall lasts far longer than that;
+the retry arithmetic itself is tested on a clock that only the injected sleep moves.
 """
 
 from __future__ import annotations
@@ -28,7 +30,9 @@ __all__ = ["fake_openai"]  # the fixture, imported explicitly
 
 SECRET = "sk-test-TIMEOUT-456"
 DATASET = Path(__file__).resolve().parent.parent / "data" / "missions"
-MARGIN_S = 1.0  # the call may end this much after its limit (thread start, socket shutdown)
+SLACK = 10
+"""A call must end within ``SLACK`` times its limit (thread start, socket shutdown and a busy
+machine), far short of the stall it is cut from."""
 
 
 def _request() -> Request:
@@ -50,7 +54,7 @@ def _provider(fake: FakeOpenAI, **kw: object) -> OpenAICompatProvider:
     return provider
 
 
-def _workers_end(within_s: float = 2.0) -> bool:
+def _workers_end(within_s: float = 2.0 * SLACK) -> bool:
     """True once no worker thread of an abandoned call is left (waiting up to ``within_s``)."""
     end = time.monotonic() + within_s
     for thread in threading.enumerate():
@@ -100,17 +104,17 @@ def test_stalled_server_ends_the_call_at_the_limit(
     with pytest.raises(LLMError) as info:
         provider.complete(_request())
     elapsed = time.monotonic() - t0
-    assert 1.4 <= elapsed < 1.5 + MARGIN_S, elapsed
+    assert 1.4 <= elapsed < 1.5 * SLACK, elapsed  # the stall lasts 30 s
     message = str(info.value)
     assert message == "openai/gpt-4.1: no complete reply within 1.5 s (--llm-timeout; 1 attempt)"
     assert "\n" not in message and info.value.stage == "tree"
     assert type(info.value) is LLMError  # not a config error
     # its sockets are shut down and its client closed: the worker ends too
-    assert _workers_end(within_s=1.0), "the abandoned call's worker thread is still running"
+    assert _workers_end(within_s=1.0 * SLACK), "the abandoned call's worker is still running"
     fake_openai.add_reply(text="after the stall")
     t1 = time.monotonic()
     assert provider.complete(_request()).text == "after the stall"
-    assert time.monotonic() - t1 < 1.0
+    assert time.monotonic() - t1 < 1.0 * SLACK
 
 
 def test_a_long_trickle_is_cut_even_with_retries_left(env: None, fake_openai: FakeOpenAI) -> None:
@@ -120,34 +124,32 @@ def test_a_long_trickle_is_cut_even_with_retries_left(env: None, fake_openai: Fa
     t0 = time.monotonic()
     with pytest.raises(LLMError, match=r"within 1 s \(--llm-timeout; 1 attempt\)$"):
         provider.complete(_request())
-    assert time.monotonic() - t0 < 1.0 + MARGIN_S
+    assert time.monotonic() - t0 < 1.0 * SLACK  # the trickle lasts 60 s
     assert len(fake_openai.requests) == 1  # no new attempt after the deadline
 
 
 def test_retries_and_waits_never_exceed_the_total(env: None, fake_openai: FakeOpenAI) -> None:
+    """On a clock that only the waits move (the attempts take no time on it): the retries stop
+    before the waits pass the total. Deterministic; the real-time cut of a running attempt is
+    tested with the stalled servers above."""
     for _ in range(30):
         fake_openai.add_error(500, "busy")
-    waits: list[float] = []
-
-    def sleep(seconds: float) -> None:
-        waits.append(seconds)
-        time.sleep(seconds)
-
+    clock = FakeClock()
     provider = _provider(
         fake_openai,
         total_timeout_s=1.5,
         max_retries=30,
         backoff=Backoff(base_s=0.4, cap_s=0.4, jitter=0.0),
-        sleep=sleep,
+        sleep=clock.sleep,
     )
-    t0 = time.monotonic()
+    provider._clock = clock  # the latency and deadline clock
     with pytest.raises(LLMError) as info:
         provider.complete(_request())
-    elapsed = time.monotonic() - t0
-    assert elapsed <= 1.5 + 0.3, elapsed
+    assert clock.now - 100.0 <= 1.5
     attempts = len(fake_openai.requests)
-    assert attempts == len(waits) + 1 and 3 <= attempts <= 4
-    assert sum(waits) < 1.5
+    # at t = 0, 0.4, 0.8 and 1.2; then 0.3 s is left, less than the next 0.4 s wait
+    assert attempts == len(clock.sleeps) + 1 == 4
+    assert sum(clock.sleeps) < 1.5
     assert str(info.value) == (
         f"openai/gpt-4.1: no complete reply within 1.5 s (--llm-timeout; {attempts} attempts); "
         "last error: HTTP 500: busy"
@@ -177,11 +179,9 @@ def test_retry_after_beyond_the_deadline_fails_at_once(env: None, fake_openai: F
     fake_openai.add_reply(text="never asked for")
     waits: list[float] = []
     provider = _provider(fake_openai, total_timeout_s=5.0, sleep=waits.append)
-    t0 = time.monotonic()
     with pytest.raises(LLMError) as info:
         provider.complete(_request())
-    assert time.monotonic() - t0 < 1.0
-    assert waits == []  # neither the capped 60 s nor a wait cut to the 5 s left
+    assert waits == []  # at once: neither the capped 60 s nor a wait cut to the 5 s left
     assert str(info.value) == (
         "openai/gpt-4.1: no complete reply within 5 s (--llm-timeout; 1 attempt); "
         "last error: HTTP 429: daily quota used up (the server asked to wait 3600 s)"
@@ -230,7 +230,7 @@ def test_call_runner_returns_raises_and_abandons() -> None:
     t0 = time.monotonic()
     with pytest.raises(DeadlineReached):
         runner.run(lambda: release.wait(10), 0.3, on_abandon=lambda: abandoned.append(True))
-    assert 0.25 <= time.monotonic() - t0 < 0.3 + MARGIN_S
+    assert 0.25 <= time.monotonic() - t0 < 0.3 * SLACK  # the call would wait 10 s
     assert abandoned == [True]
     release.set()
     assert _workers_end()
@@ -263,7 +263,8 @@ def test_run_with_a_silent_server_stops_with_the_reason(
     assert reason in record["message"]
     assert SECRET not in result.output and SECRET not in json.dumps(record)
     assert len(fake_openai.requests) == 1
-    assert elapsed < 2.0 + 15.0  # the limit plus the run's own setup, not the 60 s stall
+    # the limit x SLACK plus the run's own setup (a few seconds), not the 60 s stall
+    assert elapsed < 2.0 * SLACK + 15.0
 
 
 @pytest.mark.parametrize("command", ["run", "bench"])

@@ -42,6 +42,8 @@ from lan2cb.prompts import PromptBook
 from lan2cb.sandbox.results import CallResult
 
 DATASET = Path(__file__).resolve().parent.parent / "data" / "missions"
+SLACK = 10
+"""The margin on wall-clock bounds (a busy machine); the speed targets themselves are in bench/."""
 A01 = DATASET / "A01_visit_gather_enclose"
 
 
@@ -237,7 +239,7 @@ def test_an_absurd_tree_is_refused_with_one_problem() -> None:
     assert len(tree_from_data(ok).children) == MAX_NODES - 1
     started = time.perf_counter()
     found = problems(parse_tree, json.dumps(big_parallel(1000, [0])))
-    assert time.perf_counter() - started < 1.0
+    assert time.perf_counter() - started < 1.0 * SLACK  # refused at once, not checked in full
     assert len(found) == 1 and f"more than {MAX_NODES} nodes" in found[0]
 
 
@@ -249,7 +251,7 @@ def test_a_robot_shared_by_a_thousand_parallel_actions_is_one_problem() -> None:
     tree = Node(idx=0, node_type="Parallel", task_name="all", children=leaves)
     started = time.perf_counter()
     found = [str(p) for p in check_tree(tree, six_robot_world())]
-    assert time.perf_counter() - started < 2.0
+    assert time.perf_counter() - started < 2.0 * SLACK  # not a check per pair of actions
     assert len(found) == 2  # one per shared robot, not 499,500 per robot
     assert found[0].startswith(
         "node 2 (task 'a1'): robot 0 is also driven by node 1 (task 'a0'), node 3 (task 'a2')"

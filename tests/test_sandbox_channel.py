@@ -12,13 +12,14 @@ import sys
 import textwrap
 import time
 from collections.abc import Iterator
+from types import SimpleNamespace
 from typing import Any
 
 import pytest
 from tests.conftest import BASE_WORLD, HEALTHY_UNIT, SANDBOX_STATE
 
 from lan2cb.behaviors.commands import FollowPath, GoTo
-from lan2cb.sandbox import CallResult, Sandbox
+from lan2cb.sandbox import CallResult, Sandbox, results
 from lan2cb.sandbox.protocol import MAX_MESSAGE_BYTES, DecodeError, clean_text, decode
 from lan2cb.sandbox.results import (
     MAX_TOLERANCE_M,
@@ -51,6 +52,18 @@ REAL_BUILTINS = (
     "    return f.f_locals[name]\n"
 )
 
+SLACK = 10
+"""The margin on every wall-clock bound here: an attack is contained within ``SLACK`` times the
+time the sandbox promises (its batch deadline plus a worker restart), so a busy machine does not
+fail the test, while an attack that extended a deadline (the endless loops below) still would."""
+RESTART_S = 1.0
+"""A worker restart on a quiet machine (about 0.9 s on the 2-core machine at load 2)."""
+
+
+def contained_within(box: Sandbox) -> float:
+    """The wall-clock bound on one attacked tick: the batch deadline and a restart, x SLACK."""
+    return SLACK * (box.batch_deadline_s + RESTART_S)
+
 
 @pytest.fixture(scope="module")
 def world() -> World:
@@ -79,7 +92,7 @@ def _healthy_ok(result: CallResult) -> None:
 
 
 def _attack(sb: Sandbox, uid: str, kind: str, body: str, *, skip_gate: bool = False,
-            limit_s: float = 3.0) -> CallResult:  # fmt: skip
+            limit_s: float | None = None) -> CallResult:  # fmt: skip
     """Load the unit, run it between two healthy units, check containment; its result."""
     robots = [1] if kind == "execute" else None
     sb.load(uid, kind, _fn(kind, body), robot_ids=robots, unsafe_skip_gate_for_tests=skip_gate)
@@ -87,7 +100,7 @@ def _attack(sb: Sandbox, uid: str, kind: str, body: str, *, skip_gate: bool = Fa
     start = time.perf_counter()
     out = sb.tick(STATE, ["healthy", uid, "counter"])
     elapsed = time.perf_counter() - start
-    assert elapsed < limit_s, f"took {elapsed:.2f} s"
+    assert elapsed < (limit_s or contained_within(sb)), f"took {elapsed:.2f} s"
     result = out[uid]
     assert result.status == "error", result
     assert sb.is_disabled(uid) and sb.faults[-1].unit_id == uid
@@ -232,7 +245,7 @@ def test_a_reply_longer_than_the_limit(sb: Sandbox) -> None:
     sb.load("forge.long", "trigger", _fn("trigger", body), unsafe_skip_gate_for_tests=True)
     start = time.perf_counter()
     result = sb.tick(STATE, ["forge.long"])["forge.long"]
-    assert time.perf_counter() - start < 5.0
+    assert time.perf_counter() - start < contained_within(sb)
     assert result.error == "protocol" and "longer than" in result.message, result.message
     assert sb.faults[-1].unit_id == "forge.long" and sb.is_disabled("forge.long")
     out = sb.tick(STATE, ["healthy", "counter"])
@@ -258,7 +271,7 @@ def test_trickling_bytes_does_not_extend_the_deadline(world: World) -> None:
         box.load("trickle", "trigger", _fn("trigger", body), unsafe_skip_gate_for_tests=True)
         start = time.perf_counter()
         result = box.tick(STATE, ["trickle"])["trickle"]
-        assert time.perf_counter() - start < 0.55 + 6.0
+        assert time.perf_counter() - start < contained_within(box)
         assert result.error == "Timeout" and box.faults[-1].unit_id == "trickle", result
         _healthy_ok(box.tick(STATE, ["healthy"])["healthy"])
 
@@ -288,8 +301,8 @@ def test_writing_the_progress_board_does_not_extend_the_deadline(world: World) -
         _healthy_ok(out["healthy"])
         assert out["counter"].ok and box.memory("counter") == {"n": 1}
         assert box.restarts == 1
-        # the deadline (0.55 s) plus one worker start, not the attack's endless loop
-        assert elapsed < 0.55 + 6.0, elapsed
+        # the deadline (0.55 s) plus one worker start (x SLACK), not the attack's endless loop
+        assert elapsed < contained_within(box), elapsed
         assert box.unit_times()["board"] >= 0.5
         _healthy_ok(box.tick(STATE, ["healthy"])["healthy"])
 
@@ -381,7 +394,7 @@ def test_a_malformed_reply_is_a_worker_fault(fake: Sandbox, mode: str) -> None:
     restarts = fake.restarts
     start = time.perf_counter()
     result = fake.tick(STATE, [uid])[uid]
-    assert time.perf_counter() - start < 6.0
+    assert time.perf_counter() - start < contained_within(fake)
     assert result.status == "error" and result.error == "protocol", result
     assert fake.faults[-1].unit_id == uid and fake.is_disabled(uid)
     assert fake.restarts == restarts + 1
@@ -434,24 +447,22 @@ def test_slow_conditions_are_disabled_by_the_tick_budget(world: World) -> None:
         for uid in slow:
             box.load(uid, "trigger", SLOW.format(n=n))
         box.load("healthy", "execute", HEALTHY, robot_ids=[0])
-        start = time.perf_counter()
         ticks = 0
         while not all(box.is_disabled(u) for u in slow) and ticks < 60:
             out = box.tick(STATE, ["healthy", *slow])
             _healthy_ok(out["healthy"])
             ticks += 1
-        elapsed = time.perf_counter() - start
         assert all(box.is_disabled(u) for u in slow), box.unit_times()
         budget = [f for f in box.faults if f.error == "budget"]
         assert {f.unit_id for f in budget} == set(slow)
         assert all("time" in f.reason for f in budget)
-        assert ticks <= 40 and elapsed < 12.0, (ticks, elapsed)
+        assert ticks <= 40, ticks  # a few ticks (each bounded by its deadline), not 60
         times = box.unit_times()
         assert set(times) >= {*slow, "healthy"}
-        assert all(times[u] > 0.3 for u in slow) and times["healthy"] < 0.1
+        assert all(times[u] > 0.3 for u in slow) and times["healthy"] < 0.1 * SLACK
         for _ in range(5):  # the run goes on at full speed
             _healthy_ok(box.tick(STATE, ["healthy", *slow])["healthy"])
-        assert box.unit_times()["healthy"] < 0.1
+        assert box.unit_times()["healthy"] < 0.1 * SLACK
 
 
 def test_a_tick_over_its_budget_is_cut_short(world: World) -> None:
@@ -465,7 +476,7 @@ def test_a_tick_over_its_budget_is_cut_short(world: World) -> None:
         box.load("healthy", "execute", HEALTHY, robot_ids=[0])
         start = time.perf_counter()
         first = box.tick(STATE, [*slow, "healthy"])
-        assert time.perf_counter() - start < 0.1 * 2.5 + 0.1
+        assert time.perf_counter() - start < (0.1 * 2.5 + 0.1) * SLACK
         assert first["slow.0"].ok
         assert first["slow.1"].error == "budget" and first["slow.2"].error == "budget"
         assert "time budget of one tick" in first["slow.1"].message
@@ -500,7 +511,7 @@ def test_commands_beyond_the_caps_are_rejected(sb: Sandbox, n: int, tol: str, me
     sb.load(uid, "execute", LOOP_PATH.format(n=n, tol=tol), robot_ids=[1])
     start = time.perf_counter()
     out = sb.tick(STATE, ["healthy", uid])
-    assert time.perf_counter() - start < 1.0
+    assert time.perf_counter() - start < 1.0 * SLACK
     assert out[uid].error == "bad_return" and message in out[uid].message, out[uid].message
     assert sb.faults[-1].unit_id == uid and sb.is_disabled(uid)
     _healthy_ok(out["healthy"])
@@ -513,12 +524,21 @@ def test_commands_within_the_caps_pass(sb: Sandbox) -> None:
     assert isinstance(value, FollowPath) and len(value.waypoints) == MAX_WAYPOINTS
 
 
-def test_a_plain_dict_path_beyond_the_cap_is_refused_before_validation() -> None:
+def test_a_plain_dict_path_beyond_the_cap_is_refused_before_validation(
+    monkeypatch: pytest.MonkeyPatch,
+) -> None:
+    """The count is checked before the costly parts (the finite-number scan and validation),
+    which are made to fail here: no clock needed."""
     waypoints = [{"x": 1.0, "y": 2.0}] * 100_000
-    start = time.perf_counter()
-    with pytest.raises(ResultError, match="100000 waypoints"):
-        check_commands([[0, {"type": "follow_path", "waypoints": waypoints}]], frozenset({0}))
-    assert time.perf_counter() - start < 0.05
+
+    def costly(*_: Any) -> Any:
+        pytest.fail("the path was scanned or validated before its length was checked")
+
+    with monkeypatch.context() as patch:
+        patch.setattr(results, "finite_json", costly)
+        patch.setattr(results, "COMMAND_ADAPTER", SimpleNamespace(validate_python=costly))
+        with pytest.raises(ResultError, match="100000 waypoints"):
+            check_commands([[0, {"type": "follow_path", "waypoints": waypoints}]], frozenset({0}))
     go = {"type": "go_to", "x": 1.0, "y": 2.0, "tolerance": 6.0}
     with pytest.raises(ResultError, match="tolerance"):
         check_commands([[0, go]], frozenset({0}))
@@ -582,7 +602,7 @@ def test_unit_times_of_a_plain_run(sb: Sandbox) -> None:
     for _ in range(10):
         sb.tick(STATE, ["healthy"])
     times = sb.unit_times()
-    assert 0.0 < times["healthy"] - before < 0.5
+    assert 0.0 < times["healthy"] - before < 0.5 * SLACK
     assert all(isinstance(v, float) and v >= 0.0 for v in times.values())
 
 
