@@ -20,7 +20,13 @@ from tests.conftest import BASE_WORLD, HEALTHY_UNIT, SANDBOX_STATE
 
 from lan2cb.behaviors.commands import FollowPath, GoTo
 from lan2cb.sandbox import CallResult, Sandbox, results
-from lan2cb.sandbox.protocol import MAX_MESSAGE_BYTES, DecodeError, clean_text, decode
+from lan2cb.sandbox.protocol import (
+    MAX_MESSAGE_BYTES,
+    WALL_BACKSTOP,
+    DecodeError,
+    clean_text,
+    decode,
+)
 from lan2cb.sandbox.results import (
     MAX_TOLERANCE_M,
     MAX_WAYPOINTS,
@@ -60,9 +66,12 @@ RESTART_S = 1.0
 """A worker restart on a quiet machine (about 0.9 s on the 2-core machine at load 2)."""
 
 
-def contained_within(box: Sandbox) -> float:
-    """The wall-clock bound on one attacked tick: the batch deadline and a restart, x SLACK."""
-    return SLACK * (box.batch_deadline_s + RESTART_S)
+def contained_within(box: Sandbox, waiting: bool = False) -> float:
+    """The wall-clock bound on one attacked tick: the batch deadline and a restart, x SLACK. The
+    deadline counts CPU time; an attack that ``waiting`` (sleeps instead of computing) is stopped
+    by the wall-clock backstop, WALL_BACKSTOP times the deadline."""
+    deadline = box.batch_deadline_s * (WALL_BACKSTOP if waiting else 1.0)
+    return SLACK * (deadline + RESTART_S)
 
 
 @pytest.fixture(scope="module")
@@ -271,7 +280,7 @@ def test_trickling_bytes_does_not_extend_the_deadline(world: World) -> None:
         box.load("trickle", "trigger", _fn("trigger", body), unsafe_skip_gate_for_tests=True)
         start = time.perf_counter()
         result = box.tick(STATE, ["trickle"])["trickle"]
-        assert time.perf_counter() - start < contained_within(box)
+        assert time.perf_counter() - start < contained_within(box, waiting=True)
         assert result.error == "Timeout" and box.faults[-1].unit_id == "trickle", result
         _healthy_ok(box.tick(STATE, ["healthy"])["healthy"])
 
@@ -301,8 +310,9 @@ def test_writing_the_progress_board_does_not_extend_the_deadline(world: World) -
         _healthy_ok(out["healthy"])
         assert out["counter"].ok and box.memory("counter") == {"n": 1}
         assert box.restarts == 1
-        # the deadline (0.55 s) plus one worker start (x SLACK), not the attack's endless loop
-        assert elapsed < contained_within(box), elapsed
+        # the deadline's wall-clock backstop (10 x 0.55 s: the attack sleeps) plus one worker
+        # start (x SLACK), not the attack's endless loop
+        assert elapsed < contained_within(box, waiting=True), elapsed
         assert box.unit_times()["board"] >= 0.5
         _healthy_ok(box.tick(STATE, ["healthy"])["healthy"])
 
@@ -467,13 +477,16 @@ def test_slow_conditions_are_disabled_by_the_tick_budget(world: World) -> None:
 
 def test_a_tick_over_its_budget_is_cut_short(world: World) -> None:
     """With a 0.1 s tick budget, the first slow unit runs and later ones are stopped at their
-    share (error "budget"); the first is disabled within a few ticks for exceeding its share."""
+    share (error "budget"); the first is disabled within a few ticks for exceeding its share.
+    A unit's first call has the setup budget instead: the first tick is not cut."""
     with Sandbox(world, call_budget_s=0.25, tick_budget_s=0.1) as box:
         n = _iterations_for(box, 0.06)
         slow = [f"slow.{i}" for i in range(3)]
         for uid in slow:
             box.load(uid, "trigger", SLOW.format(n=n))
         box.load("healthy", "execute", HEALTHY, robot_ids=[0])
+        setup = box.tick(STATE, [*slow, "healthy"])
+        assert all(setup[u].ok for u in slow), setup
         start = time.perf_counter()
         first = box.tick(STATE, [*slow, "healthy"])
         assert time.perf_counter() - start < (0.1 * 2.5 + 0.1) * SLACK

@@ -6,20 +6,27 @@ JSON and are checked here (:mod:`.results`): the host trusts nothing the worker 
 fails in any way is disabled and recorded as a :class:`.results.Fault`; later calls answer
 "disabled" without running it.
 
-Time limits, all enforced from the host's own clock:
+Time limits count the worker's CPU time, as the host reads it from ``/proc``
+(:class:`.process.CpuClock`; never a figure the worker reports), so a busy machine slows units
+down without making them late. Each limit has a wall-clock backstop
+:data:`~.protocol.WALL_BACKSTOP` times as long, for a call that waits instead of computing:
 
 - each call has a soft budget inside the worker (``call_budget_s``, interrupts Python loops);
-- the calls of one tick share a wall budget (``tick_budget_s``): call ``i`` of ``n`` may run its
+  a unit's first call (its trial run, :meth:`Sandbox.dry_run`, and its first tick) has the
+  setup budget ``setup_budget_s`` instead, for work done once (an allocation over the whole team,
+  paths), and its time is not held against the tick budget's rules below;
+- the calls of one tick share a budget (``tick_budget_s``): call ``i`` of ``n`` may run its
   fair share ``tick_budget_s / n``, or what earlier calls left of the budget if that is more (never
   more than ``call_budget_s``); a call stopped for lack of it fails with error "budget". A unit
   whose calls take more than their share :data:`BUDGET_STRIKES` ticks in a row, or more than
   ``tick_budget_s *`` :data:`SUSTAINED_SHARE` per call on average (a bank of at most
   ``tick_budget_s`` absorbs bursts), is disabled with a "budget" fault. The host measures each
-  tick; the worker's per-call times only split that measurement between the units
+  tick's CPU time; the worker's per-call times only split that measurement between the units
   (:meth:`Sandbox.unit_times`);
-- the hard deadline: one call may run ``tick_deadline_s`` without the progress board moving, and
-  a whole tick at most ``tick_deadline_s + 2.5 * tick_budget_s`` whatever the board says; past it
-  the worker is killed and a new one started. The unit that was running is disabled (a
+- the hard deadline: one call may run ``tick_deadline_s`` (a first call ``setup_budget_s +
+  tick_deadline_s``) without the progress board moving, and a whole tick at most
+  ``tick_deadline_s + 2.5 * tick_budget_s`` (plus that for each first call) whatever the board
+  says; past it the worker is killed and a new one started. The unit that was running is disabled (a
   "Timeout"); the other units are reloaded with the memory of their last :meth:`Sandbox.memory`
   fetch (or empty memory: memory changed since is lost) and the rest of the tick is run again.
 
@@ -32,7 +39,6 @@ from __future__ import annotations
 
 import json
 import logging
-import time
 import weakref
 from collections.abc import Sequence
 from dataclasses import dataclass, field
@@ -42,7 +48,7 @@ from ..behaviors.packs import Pack, pack_specs
 from ..world import World, world_to_data
 from .gate import PARAMETERS, GateError, GateProblem, check_unit
 from .process import SandboxError, WorkerProcess, WorkerStalled
-from .protocol import encode
+from .protocol import WALL_BACKSTOP, encode
 from .results import (
     MAX_REPORTED_CHARS,
     CallResult,
@@ -82,6 +88,7 @@ class _Record:
     loaded: bool = False  # compiled in the current worker
     strikes: int = 0  # ticks in a row over its share of the tick budget
     bank: float = 0.0  # seconds it may still take beyond its sustained share
+    fresh: bool = True  # its first tick in the current worker is still to come (setup budget)
 
 
 class Sandbox:
@@ -89,11 +96,13 @@ class Sandbox:
 
     Args:
         world: the scene; its static part is sent to the worker once.
-        call_budget_s: soft time budget of one call, seconds (raises inside the unit).
-        tick_budget_s: wall budget of all calls of one tick together, seconds (shared fairly,
+        call_budget_s: soft budget of one call, CPU seconds (raises inside the unit).
+        tick_budget_s: budget of all calls of one tick together, CPU seconds (shared fairly,
             see the module docstring; units that keep exceeding their share are disabled).
         tick_deadline_s: hard deadline: longest a single call may run before the worker is killed
-            and restarted, seconds (a whole tick: this plus 2.5 tick budgets).
+            and restarted, CPU seconds (a whole tick: this plus 2.5 tick budgets).
+        setup_budget_s: soft budget of a unit's first call (its dry run and its first tick), CPU
+            seconds (default: ``call_budget_s``; at least that).
         memory_limit_mb: the worker's address-space limit, MiB.
         python: interpreter for the worker (default: the current one).
         namespaces: also start the worker in fresh namespaces with bubblewrap where it works here
@@ -108,6 +117,8 @@ class Sandbox:
             "lib_errors": {sub-library: import error}}.
         faults: every unit disabled so far, in order (``error`` "budget" for the tick budget,
             "Timeout", "crash" or "protocol" for a worker that had to be killed).
+        clock: what the time limits count: "schedstat" or "stat" (the worker's CPU time from
+            /proc), or "wall" where /proc cannot be read.
         restarts: how many times the worker was killed and restarted.
         ticks: number of :meth:`tick` calls so far.
         packs: the behavior packs ``lib`` offers, as given.
@@ -125,13 +136,21 @@ class Sandbox:
     def __init__(self, world: World, *, call_budget_s: float = 0.05, tick_budget_s: float = 0.5,
                  tick_deadline_s: float = 1.0, memory_limit_mb: int = 1024,
                  python: str | None = None, namespaces: bool = False,
-                 packs: Sequence[Pack] = ()) -> None:  # fmt: skip
-        budgets = (call_budget_s, tick_budget_s, tick_deadline_s)
+                 packs: Sequence[Pack] = (), setup_budget_s: float | None = None) -> None:  # fmt: skip
+        setup = call_budget_s if setup_budget_s is None else setup_budget_s
+        budgets = (call_budget_s, tick_budget_s, tick_deadline_s, setup)
         if not (all(0 < b < float("inf") for b in budgets) and memory_limit_mb >= 128):
             raise SandboxError("budgets must be > 0 s and the memory limit at least 128 MiB")
+        if setup < call_budget_s:
+            raise SandboxError(
+                f"the setup budget ({setup:g} s) must be at least the call budget "
+                f"({call_budget_s:g} s)"
+            )
         self.call_budget_s = float(call_budget_s)
         self.tick_budget_s = float(tick_budget_s)
         self.tick_deadline_s = float(tick_deadline_s)
+        self.setup_budget_s = float(setup)
+        self.setup_deadline_s = self.setup_budget_s + self.tick_deadline_s
         self.batch_deadline_s = self.tick_deadline_s + BATCH_DEADLINE_BUDGETS * self.tick_budget_s
         self.memory_limit_mb = int(memory_limit_mb)
         self.packs = tuple(packs)
@@ -145,6 +164,7 @@ class Sandbox:
         self._robot_ids = frozenset(r.id for r in world.robots)
         self._init = {"op": "init", "world": world_to_data(world),
                       "call_budget_s": self.call_budget_s, "tick_budget_s": self.tick_budget_s,
+                      "setup_budget_s": self.setup_budget_s,
                       "memory_limit_mb": int(memory_limit_mb),
                       "packs": pack_specs(self.packs)}  # fmt: skip
         self._python = python
@@ -154,6 +174,7 @@ class Sandbox:
         self._proc: WorkerProcess | None = _start(self._init, python, self._namespaces)
         self._finalizer = weakref.finalize(self, _kill, self._proc)
         self.hardening: dict[str, Any] = dict(self._proc.report)
+        self.clock = self._proc.cpu.kind
         if self._proc.startup_stderr.strip():  # the worker's loud warnings, relayed once
             _LOG.warning("sandbox worker: %s", self._proc.startup_stderr.strip())
 
@@ -289,26 +310,31 @@ class Sandbox:
                 pending.append(unit_id)
         self.ticks += 1
         state = encode(dynamic_state)[:-1]
-        clock = time.perf_counter
         while pending:
             data = b'{"op":"tick","state":' + state + b',"calls":' + encode(pending)[:-1] + b"}\n"
-            began = clock()
+            fresh = [unit_id for unit_id in pending if units[unit_id].fresh]
+            deadline, stall = self.batch_deadline_s, self.tick_deadline_s
+            if fresh:  # first calls: each may use the setup budget
+                deadline += len(fresh) * self.setup_deadline_s
+                stall = self.setup_deadline_s
+            cpu = proc.cpu
+            began = cpu.read()
             try:
-                reply = proc.request(data, self.batch_deadline_s, self.tick_deadline_s)
+                reply = proc.request(data, deadline, stall)
                 entries, times = check_tick_reply(reply, len(pending))
             except (WorkerStalled, ChannelError) as exc:
-                self._stopped(exc, pending, results, clock() - began)
+                self._stopped(exc, pending, results, cpu.read() - began)
                 proc = self._worker()
                 continue
-            self._account(pending, entries, times, clock() - began, results)
+            self._account(pending, entries, times, cpu.read() - began, results, set(fresh))
             break
         return {unit_id: results[unit_id] for unit_id in calls}
 
     def unit_times(self) -> dict[str, float]:
-        """Seconds each unit has spent in ticks so far (also after it was disabled or unloaded).
+        """CPU seconds each unit has spent in ticks so far (also after it was disabled or unloaded).
 
-        The host times each tick itself; the worker's per-call times only split that time between
-        the calls (never more than the host measured). A tick the worker had to be killed in is
+        The host reads the worker's CPU time for each tick itself; the worker's per-call times only
+        split that time between the calls (never more than the host measured). A tick the worker had to be killed in is
         charged to the units blamed for it. Dry runs are not counted.
 
         Returns:
@@ -337,14 +363,13 @@ class Sandbox:
             return CallResult(unit_id, "disabled", message="not loaded after a sandbox restart")
         proc = self._worker()
         data = b'{"op":"dry","id":' + encode(unit_id)[:-1] + b',"state":' + encode(dynamic_state)
+        deadline = self.setup_deadline_s  # a trial is a first call
         try:
-            entry = check_dry_reply(
-                proc.request(data[:-1] + b"}\n", self.tick_deadline_s, self.tick_deadline_s)
-            )
+            entry = check_dry_reply(proc.request(data[:-1] + b"}\n", deadline, deadline))
         except (WorkerStalled, ChannelError) as exc:
             stop = exc if isinstance(exc, WorkerStalled) else proc.fault(str(exc))
             self._respawn()
-            message = _hard_message(stop, self.tick_deadline_s)
+            message = _hard_message(stop, deadline)
             return CallResult(unit_id, "error", error=stop.reason, message=message)
         return self._finish(unit_id, entry, record_fault=False)
 
@@ -436,6 +461,7 @@ class Sandbox:
                 self._proc = None
             for record in self._units.values():
                 record.loaded = False
+                record.fresh = True  # reloaded from its saved memory: a first call again
             proc = _start(self._init, self._python, self._namespaces)
             self._proc = proc
             self._finalizer = weakref.finalize(self, _kill, proc)
@@ -480,9 +506,11 @@ class Sandbox:
         self._respawn()
 
     def _account(self, pending: list[str], entries: list[Any], times: list[float],
-                 spent: float, results: dict[str, CallResult]) -> None:  # fmt: skip
-        """Results of a completed tick attempt, with its time split between the calls (the
-        worker's times, scaled down to what the host measured) and the budget rules applied."""
+                 spent: float, results: dict[str, CallResult],
+                 fresh: set[str]) -> None:  # fmt: skip
+        """Results of a completed tick attempt, with its CPU time split between the calls (the
+        worker's times, scaled down to what the host measured) and the budget rules applied to
+        all but the first calls (``fresh``: they had the setup budget)."""
         n = len(pending)
         total = sum(times)
         if total <= 0.0:
@@ -501,8 +529,10 @@ class Sandbox:
         for unit_id, raw, used in zip(pending, entries, used_times, strict=True):
             spent_by[unit_id] = spent_by.get(unit_id, 0.0) + used
             result = finish(unit_id, raw, True)
-            if result.status == "ok":
-                record = units[unit_id]
+            record = units[unit_id]
+            if unit_id in fresh:
+                record.fresh = False
+            elif result.status == "ok":
                 if used <= rate and record.strikes == 0 and record.bank >= budget:
                     results[unit_id] = result  # the usual case: nothing to account
                     continue
@@ -517,19 +547,21 @@ class Sandbox:
                       share: float) -> CallResult:  # fmt: skip
         budget = self.tick_budget_s
         if record.strikes >= BUDGET_STRIKES:
-            why = (f"its calls took more than their share of the tick's time budget "
+            why = (f"its calls took more than their share of the tick's CPU time budget "
                    f"({share:.3g} s of {budget:g} s for all units) {record.strikes} ticks in a row "
                    f"(last {used:.3g} s)")  # fmt: skip
         else:
-            why = (f"its calls took {budget * SUSTAINED_SHARE:.3g} s or more on average, more "
-                   f"than a unit may use each tick for long (last call {used:.3g} s)")  # fmt: skip
+            why = (f"its calls took {budget * SUSTAINED_SHARE:.3g} s of CPU time or more on "
+                   f"average, more than a unit may use each tick for long (last call "
+                   f"{used:.3g} s)")  # fmt: skip
         message = f"disabled for using too much time: {why}; do less work per call"
         self._fault(unit_id, record.kind, "budget", message, None, "", self.ticks)
         return CallResult(unit_id, "error", error="budget", message=message)
 
     def _hard_fault(self, unit_id: str, stop: WorkerStalled) -> CallResult:
-        message = _hard_message(stop, self.tick_deadline_s)
         record = self._units[unit_id]
+        deadline = self.setup_deadline_s if record.fresh else self.tick_deadline_s
+        message = _hard_message(stop, deadline)
         self._fault(unit_id, record.kind, stop.reason, message, None, "", self.ticks)
         return CallResult(unit_id, "error", error=stop.reason, message=message)
 
@@ -588,9 +620,15 @@ def _start(init: dict[str, Any], python: str | None, namespaces: bool) -> Worker
 
 def _hard_message(stop: WorkerStalled, deadline_s: float) -> str:
     if stop.reason == "Timeout":
-        return (f"still running after {stop.elapsed_s:.3g} s, past the hard deadline (one call may "
-                f"run {deadline_s:g} s; a long computation the time budget could not interrupt); "
-                "the sandbox was restarted")  # fmt: skip
+        if "wall-clock" in stop.detail:
+            return (f"still running after {stop.elapsed_s:.3g} s of wall-clock time "
+                    f"({stop.cpu_s:.3g} s of CPU time), past the hard deadline's backstop (a call "
+                    f"may last {WALL_BACKSTOP:g} times its {deadline_s:g} s of CPU time); the "
+                    "sandbox was restarted")  # fmt: skip
+        return (f"still running after {stop.cpu_s:.3g} s of CPU time ({stop.elapsed_s:.3g} s "
+                f"wall), past the hard deadline (one call may use {deadline_s:g} s of CPU time; a "
+                "long computation the time budget could not interrupt); the sandbox was "
+                "restarted")  # fmt: skip
     if stop.reason == "protocol":
         return (f"the sandbox worker broke the protocol while running this unit ({stop.detail}); "
                 "it was restarted")  # fmt: skip

@@ -5,7 +5,10 @@ libraries, nothing secret), in isolated mode (``-I``), in a fresh temporary dire
 session, with only its pipes and the progress board open.
 
 The host trusts nothing on the channel. Every deadline is timed on the host alone (the progress
-board can make the host kill a stalled call sooner, never later). A request reads at most
+board can make the host kill a stalled call sooner, never later), in the worker's CPU time as the
+host reads it from ``/proc`` (:class:`CpuClock`), with a wall-clock backstop
+:data:`WALL_BACKSTOP` times as long: a busy machine slows a call down but does not make it late,
+and a call that waits instead of computing is still stopped. A request reads at most
 :data:`~.protocol.MAX_MESSAGE_BYTES` for its reply, and the worker is killed (a
 :class:`WorkerStalled` with reason "protocol") when the reply is too long or not JSON, when a
 second line follows it, when output arrives while the board says a call is running (the worker
@@ -25,6 +28,7 @@ import subprocess
 import sys
 import tempfile
 import time
+from pathlib import Path
 from typing import Any
 
 from ..errors import Lan2cbError
@@ -33,6 +37,7 @@ from .protocol import (
     MAX_MESSAGE_BYTES,
     PROGRESS_FORMAT,
     PROGRESS_SIZE,
+    WALL_BACKSTOP,
     DecodeError,
     decode,
     encode,
@@ -47,7 +52,10 @@ WORKER_ENV: dict[str, str] = {
 """The worker's whole environment: no secrets, no PATH, no HOME."""
 
 STARTUP_TIMEOUT_S = 60.0
-"""How long the worker may take to import, build the scene and harden itself."""
+"""CPU seconds the worker may use to import, build the scene and harden itself."""
+STARTUP_WALL_S = 180.0
+"""Wall-clock seconds the worker's start may take at most, whatever its CPU time."""
+
 MAX_STDERR_BYTES = 1 << 20
 """Most bytes of the worker's stderr read at a time."""
 
@@ -68,18 +76,100 @@ class WorkerStalled(Exception):
         reason: "Timeout" (past the deadline), "crash" (the process ended) or "protocol" (an
             unexpected reply: see the module docstring).
         detail: what exactly happened, in plain words.
-        elapsed_s: seconds since the request was sent (host clock).
+        elapsed_s: wall-clock seconds since the request was sent (host clock).
+        cpu_s: CPU seconds the worker used since the request was sent (read by the host).
 
     Example:
         except WorkerStalled as stop: blamed = calls[stop.index]
     """
 
-    def __init__(self, index: int, reason: str, detail: str = "", elapsed_s: float = 0.0) -> None:
+    def __init__(self, index: int, reason: str, detail: str = "", elapsed_s: float = 0.0,
+                 cpu_s: float = 0.0) -> None:  # fmt: skip
         super().__init__(f"worker {reason} during call {index}" + (f": {detail}" if detail else ""))
         self.index = index
         self.reason = reason
         self.detail = detail
         self.elapsed_s = elapsed_s
+        self.cpu_s = cpu_s
+
+
+class CpuClock:
+    """The CPU time of a process (user + system, seconds) as this process reads it from ``/proc``.
+
+    Read from ``/proc/<pid>/schedstat`` (nanoseconds) or, where that file is missing,
+    ``/proc/<pid>/stat`` (clock ticks); where neither can be read (not Linux), the host's
+    monotonic clock stands in (``kind`` "wall"), so deadlines fall back to wall-clock time. The
+    figure comes from the kernel, never from the process measured. Once the process is gone the
+    last value read is returned.
+
+    Args:
+        pid: the process.
+
+    Example:
+        clock = CpuClock(proc.pid); used = clock.read() - before
+    """
+
+    def __init__(self, pid: int) -> None:
+        self.kind = "wall"
+        self.fd = -1
+        self.last = 0.0
+        for name, kind in (("schedstat", "schedstat"), ("stat", "stat")):
+            try:
+                fd = os.open(f"/proc/{pid}/{name}", os.O_RDONLY | os.O_CLOEXEC)
+            except OSError:
+                continue
+            self.fd, self.kind = fd, kind
+            if self._parse(os.pread(fd, 1024, 0)) is not None:
+                break
+            os.close(fd)
+            self.fd, self.kind = -1, "wall"
+        self.last = self.read()
+
+    def _parse(self, data: bytes) -> float | None:
+        try:
+            if self.kind == "schedstat":
+                return int(data.split(None, 1)[0]) / 1e9
+            fields = data[data.rindex(b")") + 2 :].split()
+            return (int(fields[11]) + int(fields[12])) / _CLOCK_TICKS
+        except (ValueError, IndexError):
+            return None
+
+    def read(self) -> float:
+        """Seconds of CPU time so far (monotonic; the host's clock where /proc is unreadable)."""
+        if self.kind == "wall":
+            return time.monotonic()
+        try:
+            value = self._parse(os.pread(self.fd, 1024, 0))
+        except OSError:  # the process is gone (ESRCH) or the descriptor was closed
+            value = None
+        if value is not None and value >= self.last:
+            self.last = value
+        return self.last
+
+    def close(self) -> None:
+        if self.fd >= 0:
+            with contextlib.suppress(OSError):
+                os.close(self.fd)
+            self.fd = -1
+        self.kind = "wall"
+
+
+_CLOCK_TICKS = float(os.sysconf("SC_CLK_TCK")) if hasattr(os, "sysconf") else 100.0
+
+
+def leaf_pid(pid: int) -> int:
+    """The process at the end of ``pid``'s chain of only children (the worker itself when it was
+    started through bubblewrap, which forks it), else ``pid``."""
+    for _ in range(8):
+        try:
+            text = Path(f"/proc/{pid}/task/{pid}/children").read_text()
+        except OSError:
+            return pid
+        kids = text.split()
+        if len(kids) != 1:
+            return pid
+        pid = int(kids[0])
+    return pid
 
 
 class WorkerProcess:
@@ -129,10 +219,11 @@ class WorkerProcess:
         self.writable = select.poll()
         self.writable.register(self.in_fd, select.POLLOUT | select.POLLHUP | select.POLLERR)
         self.buffer = bytearray()
-        self.started = 0.0
+        self.started = self.started_cpu = 0.0
+        self.cpu = CpuClock(self.proc.pid)
         try:
             self.report: dict[str, Any] = check_ready_reply(
-                self.request(encode(init), STARTUP_TIMEOUT_S)
+                self.request(encode(init), STARTUP_TIMEOUT_S, wall_s=STARTUP_WALL_S)
             )
         except (WorkerStalled, ChannelError) as exc:
             text = self.read_stderr()
@@ -141,6 +232,10 @@ class WorkerProcess:
                 f"the sandbox worker failed to start ({exc}): {text[-2000:]}"
             ) from None
         self.startup_stderr = self.read_stderr()
+        worker = leaf_pid(self.proc.pid)
+        if worker != self.proc.pid:  # through bubblewrap: the clock of the worker itself
+            self.cpu.close()
+            self.cpu = CpuClock(worker)
 
     @property
     def pid(self) -> int:
@@ -151,15 +246,19 @@ class WorkerProcess:
         """(sequence number, running call index or -1) from the progress board."""
         return struct.unpack_from(PROGRESS_FORMAT, self.board, 0)
 
-    def request(self, data: bytes, deadline_s: float, stall_s: float | None = None) -> Any:
+    def request(self, data: bytes, deadline_s: float, stall_s: float | None = None,
+                wall_s: float | None = None) -> Any:  # fmt: skip
         """Send one encoded message and wait for the one-line reply.
 
         Args:
             data: the encoded message (one JSON line).
-            deadline_s: the hard deadline, seconds from now on the host's clock: past it the
-                worker is killed, whatever its progress board says.
+            deadline_s: the hard deadline, CPU seconds the worker may use from now (read by the
+                host, :class:`CpuClock`): past it the worker is killed, whatever its progress
+                board says.
             stall_s: also kill it sooner when the board shows the same call running for this
-                long (None: no such check).
+                many CPU seconds (None: no such check).
+            wall_s: the wall-clock backstop, seconds from now (default :data:`WALL_BACKSTOP`
+                times ``deadline_s``; a stall likewise ends after that many times ``stall_s``).
 
         Returns:
             The decoded reply (its shape is the caller's to check, see :mod:`.results`).
@@ -171,8 +270,9 @@ class WorkerProcess:
         Example:
             reply = proc.request(encode({"op": "memory", "id": "u1"}), 1.0)
         """
-        watch = _Watch(self, deadline_s, stall_s)
+        watch = _Watch(self, deadline_s, stall_s, wall_s)
         self.started = watch.start
+        self.started_cpu = watch.cpu0
         if self.buffer or self._output_waiting():
             raise self.fault("the worker wrote output nobody asked for")
         view = memoryview(data)
@@ -249,8 +349,9 @@ class WorkerProcess:
     def stalled(self, reason: str, detail: str = "") -> WorkerStalled:
         """Kill the worker and describe which call it was running."""
         _seq, index = self.progress()
+        cpu = self.cpu.read() - self.started_cpu
         self.kill()
-        return WorkerStalled(index, reason, detail, time.monotonic() - self.started)
+        return WorkerStalled(index, reason, detail, time.monotonic() - self.started, cpu)
 
     def fault(self, detail: str) -> WorkerStalled:
         """Kill the worker for breaking the protocol (reason "protocol")."""
@@ -284,29 +385,37 @@ class WorkerProcess:
         with contextlib.suppress(OSError):
             os.close(self.board_fd)
         self.board_fd = -1
+        self.cpu.close()
         shutil.rmtree(self.tmpdir, ignore_errors=True)
 
 
 class _Watch:
-    """Waits on a pipe until the host-timed deadline, killing the worker once it is past (or once
-    the progress board shows the same call for longer than ``stall_s``: only ever sooner).
+    """Waits on a pipe until the deadline, killing the worker once it is past: once it has used
+    ``deadline_s`` of CPU time (read by the host) or ``wall_s`` of wall-clock time since the
+    request, or once the progress board shows the same call for longer than ``stall_s`` of CPU
+    time (or :data:`WALL_BACKSTOP` times that of wall-clock time). The board only ever makes the
+    kill sooner.
 
     Each wait polls for at most a slice (a quarter of ``stall_s``, or of the deadline) and checks
-    the clock, the board and the process between slices, and after every wait but the first (so
+    the clocks, the board and the process between slices, and after every wait but the first (so
     a worker that keeps trickling bytes cannot outlive the deadline either)."""
 
-    __slots__ = ("end", "proc", "seq", "since", "slice_s", "stall_s", "start", "timeout_ms",
-                 "waits")  # fmt: skip
+    __slots__ = ("cpu0", "deadline_s", "proc", "seq", "since", "since_cpu", "slice_s", "stall_s",
+                 "start", "timeout_ms", "wait_end", "waits")  # fmt: skip
 
-    def __init__(self, proc: WorkerProcess, deadline_s: float, stall_s: float | None) -> None:
+    def __init__(self, proc: WorkerProcess, deadline_s: float, stall_s: float | None,
+                 wall_s: float | None = None) -> None:  # fmt: skip
         self.proc = proc
         self.start = time.monotonic()
-        self.end = self.start + float(deadline_s)
+        self.cpu0 = proc.cpu.read()
+        self.deadline_s = float(deadline_s)
+        self.wait_end = self.start + (WALL_BACKSTOP * self.deadline_s if wall_s is None else wall_s)
         self.stall_s = stall_s
         self.slice_s = max(0.001, min(stall_s or deadline_s, deadline_s) / 4)
         self.timeout_ms = math.ceil(self.slice_s * 1000)
         self.seq = proc.progress()[0]
         self.since = self.start
+        self.since_cpu = self.cpu0
         self.waits = 0
 
     def wait(self, poller: select.poll) -> None:
@@ -321,15 +430,22 @@ class _Watch:
     def check(self) -> None:
         """Kill the worker if it is past its deadline, or stalled on one call."""
         now = time.monotonic()
-        left = self.end - now
-        if left <= 0:
+        cpu = self.proc.cpu.read()
+        if cpu - self.cpu0 >= self.deadline_s:
             raise self.proc.stalled("Timeout", "past the hard deadline")
+        left = self.wait_end - now
+        if left <= 0:
+            raise self.proc.stalled("Timeout", "past the wall-clock backstop of the hard deadline")
         if self.stall_s is not None:
             seq = self.proc.progress()[0]
             if seq != self.seq:
-                self.seq, self.since = seq, now
-            elif now - self.since > self.stall_s:
+                self.seq, self.since, self.since_cpu = seq, now, cpu
+            elif cpu - self.since_cpu > self.stall_s:
                 raise self.proc.stalled("Timeout", "one call made no progress")
+            elif now - self.since > WALL_BACKSTOP * self.stall_s:
+                raise self.proc.stalled(
+                    "Timeout", "one call made no progress (the wall-clock backstop)"
+                )
         self.timeout_ms = max(1, math.ceil(min(left, self.slice_s) * 1000))
 
 

@@ -3,7 +3,7 @@
 Host -> worker messages carry an ``op``:
 
 - ``init``: ``world`` (``world_to_data``), ``call_budget_s``, ``tick_budget_s``,
-  ``memory_limit_mb`` (first message).
+  ``setup_budget_s``, ``memory_limit_mb`` (first message).
 - ``load``: ``id``, ``kind``, ``source``, ``memory`` (dict to start from), ``skip_gate`` (tests only).
 - ``unload``: ``id``.
 - ``tick``: ``state`` (the dynamic state) and ``calls`` (unit ids, run in order).
@@ -16,7 +16,7 @@ JSON: no NaN, no integers beyond 64 bits, no lone surrogates, at most 1024 level
 The worker answers every message with exactly one line: ``{"ok": ...}`` or ``{"error": {...}}``;
 a tick answers ``{"results": [...], "times": [...]}`` with one entry per call, each ``{"ok":
 value}`` or ``{"error": type, "message": text, "line": n or null, "traceback": text}``, and the
-seconds each call took as the worker measured them (used by the host only to attribute the time
+CPU seconds each call took as the worker measured them (used by the host only to attribute the time
 it measured itself). The host checks every reply's shape (:mod:`.results`) and treats anything
 unexpected (undecodable, wrong shape, longer than :data:`MAX_MESSAGE_BYTES`, a second line, a
 line while a call is running) as a fault of the worker: it is killed and restarted.
@@ -45,6 +45,11 @@ except ImportError:  # pragma: no cover - the standard library fallback
 PROGRESS_FORMAT = "=qq"
 """struct format of the progress board: (sequence number, running call index or -1)."""
 PROGRESS_SIZE = struct.calcsize(PROGRESS_FORMAT)
+
+WALL_BACKSTOP = 10.0
+"""Time limits count CPU time; a limit of ``d`` CPU seconds also ends after ``WALL_BACKSTOP * d``
+wall-clock seconds (the backstop for a call that waits, or is starved of the CPU that long). Used
+by both sides: the worker's soft budget and the host's hard deadlines."""
 
 MAX_MESSAGE_BYTES = 64 * 1024 * 1024
 """Longest line either side accepts; a longer one is a protocol error."""

@@ -15,7 +15,14 @@ from ..behaviors.commands import GoToEach, HoldEach
 from .allowed import make_builtins
 from .gate import check_unit
 from .library import LibObject, Namespace, math_namespace
-from .protocol import clean_text, decode, encode_finite, encode_strict, exception_text
+from .protocol import (
+    WALL_BACKSTOP,
+    clean_text,
+    decode,
+    encode_finite,
+    encode_strict,
+    exception_text,
+)
 
 MAX_RESULT_CHARS = 1_000_000
 """Longest JSON text of one return value."""
@@ -51,32 +58,46 @@ class UnitFault(Exception):
 
 
 class Timer:
-    """The soft per-call budget, checked by a periodic ``SIGALRM`` during a batch of calls.
+    """The soft per-call budget in CPU time, checked by a periodic ``SIGALRM`` during a batch of
+    calls.
 
     While a batch runs, the interval timer fires every ``period`` (a quarter of the shortest limit
     a call of the batch can get); the handler raises :class:`BudgetExceeded` in the running unit
-    once its call has lasted its ``limit`` (at most ``budget_s``; less when the tick's budget is
-    used up, see :meth:`lan2cb.sandbox.worker.Worker.tick`). Arming a call costs one clock read, no
-    system call. Pure-Python loops are interrupted; a long C-level call is not (the host's hard
-    deadline is).
+    once its call has used its ``limit`` of CPU time (the call budget; the setup budget for a
+    unit's first call; less when the tick's budget is used up, see
+    :meth:`lan2cb.sandbox.worker.Worker.tick`), or once it has lasted :data:`WALL_BACKSTOP` times
+    its limit on the wall clock (a call that waits instead of computing). Arming a call costs one
+    clock read. Pure-Python loops are interrupted; a long C-level call is not (the host's hard
+    deadline is). The host does not rely on these figures: it reads the worker's CPU time itself.
 
     Args:
-        budget_s: the budget of one call, seconds.
-        tick_budget_s: the budget of all calls of one tick together, seconds (for messages).
+        budget_s: the budget of one call, CPU seconds.
+        tick_budget_s: the budget of all calls of one tick together, CPU seconds (for messages).
+        setup_s: the budget of a unit's first call (its trial run, its first tick), CPU seconds
+            (default: ``budget_s``).
 
     Example:
         timer.begin_batch(); timer.arm(); fn(); timer.disarm(); timer.end_batch()
     """
 
-    def __init__(self, budget_s: float, tick_budget_s: float | None = None) -> None:
+    def __init__(self, budget_s: float, tick_budget_s: float | None = None,
+                 setup_s: float | None = None) -> None:  # fmt: skip
         self.budget_s = float(budget_s)
         self.tick_budget_s = float(tick_budget_s or budget_s)
+        self.setup_s = max(float(setup_s or budget_s), self.budget_s)
         self.limit = self.budget_s
         self.started = 0.0
+        self.started_cpu = 0.0
+        self.by_wall = False
         signal.signal(signal.SIGALRM, self._fire)
 
     def _fire(self, signum: int, frame: object) -> None:
-        if self.started and time.monotonic() - self.started >= self.limit:
+        if not self.started:
+            return
+        if time.process_time() - self.started_cpu >= self.limit:
+            raise BudgetExceeded
+        if time.monotonic() - self.started >= WALL_BACKSTOP * self.limit:
+            self.by_wall = True
             raise BudgetExceeded
 
     def begin_batch(self, period: float | None = None) -> None:
@@ -88,14 +109,20 @@ class Timer:
         signal.setitimer(signal.ITIMER_REAL, 0.0)
 
     def arm(self, limit: float | None = None) -> None:
-        """Start timing a call that may last ``limit`` seconds (default: the call budget)."""
+        """Start timing a call that may use ``limit`` CPU seconds (default: the call budget)."""
         self.limit = self.budget_s if limit is None else limit
+        self.by_wall = False
+        self.started_cpu = time.process_time()
         self.started = time.monotonic()
 
     @property
     def tick_limited(self) -> bool:
         """True when the armed limit was cut below the call budget by the tick's budget."""
         return self.limit < self.budget_s
+
+    def used(self) -> float:
+        """CPU seconds the armed (or last) call has used so far."""
+        return time.process_time() - self.started_cpu
 
     def disarm(self) -> None:
         self.started = 0.0
@@ -139,7 +166,7 @@ class Unit:
         unit = Unit("t1", "trigger", code, {}, timer); reply = unit.call(state, lib, timer)
     """
 
-    __slots__ = ("fn", "group", "id", "kind", "lines", "memory", "source_name")
+    __slots__ = ("fn", "fresh", "group", "id", "kind", "lines", "memory", "source_name")
 
     def __init__(self, unit_id: str, kind: str, source: str, memory: Memory,
                  timer: Timer, group: str = "", skip_gate: bool = False) -> None:  # fmt: skip
@@ -149,6 +176,7 @@ class Unit:
         self.lines = source.splitlines()
         self.source_name = f"<unit {unit_id}>"
         self.memory = memory
+        self.fresh = True  # its first tick call has the setup budget
         code = compile(source if skip_gate else check_unit(source, kind).tree,
                        self.source_name, "exec", dont_inherit=True)  # fmt: skip
         namespace: dict[str, Any] = {"__builtins__": make_builtins(), "math": math_namespace()}
@@ -201,14 +229,7 @@ class Unit:
                 self.memory.saved = saved
             return b'{"ok":' + result + b"}"
         except BudgetExceeded as exc:
-            if timer.tick_limited:
-                return self.error(exc, "budget",
-                                  f"stopped after {timer.limit:.3g} s: the time budget of one tick "
-                                  f"({timer.tick_budget_s:g} s for all units together) was used up "
-                                  "and this call had had its share; do less work per call")  # fmt: skip
-            return self.error(exc, "Timeout",
-                              f"still running after {timer.budget_s:g} s (the time budget of one "
-                              "call); avoid endless loops and do less work per call")  # fmt: skip
+            return self.error(exc, *budget_message(timer))
         except UnitFault as exc:
             if exc.kind == "bad_memory" and not dry:
                 self.memory.restore()
@@ -264,6 +285,24 @@ class Unit:
         text.append(f"{kind}: {message}")
         return {"error": kind, "message": clean_text(message)[:MAX_MESSAGE_CHARS], "line": line,
                 "traceback": clean_text("\n".join(text))[: 4 * MAX_MESSAGE_CHARS]}  # fmt: skip
+
+
+def budget_message(timer: Timer) -> tuple[str, str]:
+    """The error type and message of a call the timer stopped: ("budget", ...) when the tick's
+    budget cut it short, else ("Timeout", ...)."""
+    limit = timer.limit
+    if timer.by_wall:
+        return ("Timeout", f"still running after {WALL_BACKSTOP * limit:g} s of wall-clock time "
+                f"({timer.used():.3g} s of CPU time): a call may wait at most {WALL_BACKSTOP:g} "
+                f"times its CPU budget of {limit:g} s")  # fmt: skip
+    if timer.tick_limited:
+        return ("budget", f"stopped after {limit:.3g} s of CPU time: the time budget of one tick "
+                f"({timer.tick_budget_s:g} s of CPU time for all units together) was used up and "
+                "this call had had its share; do less work per call")  # fmt: skip
+    which = ("the budget of a unit's first call, for setup work" if limit > timer.budget_s
+             else "the time budget of one call")  # fmt: skip
+    return ("Timeout", f"still running after {limit:g} s of CPU time ({which}); avoid endless "
+            "loops and do less work per call")  # fmt: skip
 
 
 def encode_error(error: dict[str, Any]) -> bytes:

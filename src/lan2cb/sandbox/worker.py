@@ -96,7 +96,8 @@ class Worker:
         self.lib, self.lib_errors = build_lib(packs)
         self.call_budget_s = float(init.get("call_budget_s", 0.05))
         self.tick_budget_s = float(init.get("tick_budget_s", 0.5))
-        self.timer = Timer(self.call_budget_s, self.tick_budget_s)
+        self.setup_budget_s = float(init.get("setup_budget_s") or self.call_budget_s)
+        self.timer = Timer(self.call_budget_s, self.tick_budget_s, self.setup_budget_s)
         self.units: dict[str, Unit] = {}
         self.memories: dict[str, Memory] = {}
         self.scratch: dict[str, dict[str, Any]] = {}
@@ -137,8 +138,8 @@ class Worker:
         memory = decode(unit.memory.saved if base is None else encode_strict(base))
         self.progress.mark(0)
         self.timer.begin_batch()
-        try:
-            text = unit.call(state, self.lib, self.timer, memory=memory)
+        try:  # a trial is a first call: it has the setup budget
+            text = unit.call(state, self.lib, self.timer, memory=memory, limit=self.timer.setup_s)
         finally:
             self.timer.end_batch()
             self.progress.mark(-1)
@@ -147,13 +148,14 @@ class Worker:
         return b'{"result":' + text + b"}\n"
 
     def tick(self, msg: dict[str, Any]) -> bytes:
-        """Run a batch of calls; the reply holds each call's entry and the seconds it took.
+        """Run a batch of calls; the reply holds each call's entry and the CPU seconds it took.
 
-        The tick's budget ``B`` (``tick_budget_s``) is shared by its ``n`` calls: call ``i``
-        may run ``min(call budget, max(B / n, B - elapsed))`` where ``elapsed`` is the time the
-        batch has taken before it. So a call always gets its fair share ``B / n`` and may use
-        what earlier calls left, and a batch lasts at most about ``2 B`` (``B``, then at most a
-        share per remaining call); a call stopped by this limit fails with error "budget"."""
+        The tick's budget ``B`` (``tick_budget_s``, CPU time) is shared by its ``n`` calls: call
+        ``i`` may run ``min(call budget, max(B / n, B - elapsed))`` where ``elapsed`` is the CPU
+        time the batch has taken before it. So a call always gets its fair share ``B / n`` and may
+        use what earlier calls left, and a batch takes at most about ``2 B`` (``B``, then at most
+        a share per remaining call); a call stopped by this limit fails with error "budget". A
+        unit's first call has the setup budget instead, whatever the tick has used."""
         self.scratch.clear()
         state = StateView(self.scene, msg["state"])
         calls = msg["calls"]
@@ -161,8 +163,9 @@ class Worker:
         share = budget / max(len(calls), 1)
         parts: list[bytes] = []
         times: list[float] = []
-        clock = time.perf_counter
+        clock = time.process_time
         call_budget = self.call_budget_s
+        setup = self.timer.setup_s
         units = self.units
         self.timer.begin_batch(min(call_budget, share) / 4)
         start = now = clock()
@@ -179,6 +182,9 @@ class Worker:
                         limit = share
                     if limit > call_budget:
                         limit = call_budget
+                    if unit.fresh:
+                        limit = setup
+                        unit.fresh = False
                     self.progress.mark(index)
                     parts.append(unit.call(state, self.lib, self.timer, limit=limit))
                 now = clock()
