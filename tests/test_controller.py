@@ -15,6 +15,7 @@ from lan2cb.behaviors.commands import (
     GoTo,
     follow_path,
     go_to,
+    go_to_each,
     hold,
     velocity,
 )
@@ -182,3 +183,25 @@ def test_a_changed_long_command_restarts_from_the_first_waypoint(
     v = ctrl.velocities(pos)[0]
     back = np.array((7.0, 4.0)) - pos[0]
     assert float(np.dot(v, back)) > 0.9 * np.hypot(*v) * np.hypot(*back)  # heads to waypoint 0
+
+
+def test_a_driven_robot_is_done_only_with_its_own_nodes_command(world: World) -> None:
+    ctrl = Controller(world)
+    pos = np.array([r.position for r in world.robots], dtype=float)
+    assert ctrl.done_flags(pos) == [True, True, True]  # nobody drives them: holds are done
+    ctrl.drive([0, 1], 7)
+    assert ctrl.done_flags(pos) == [False, False, True]  # node 7 has not commanded them yet
+    assert not ctrl.is_done(0, pos[0]) and ctrl.driver(0) == 7
+    ctrl.set_command(0, hold(), issuer=7)
+    ctrl.hold_all([1])  # the executive's hold (a fault, no execute unit): nobody's command
+    assert ctrl.done_flags(pos) == [True, False, True] and ctrl.issuer(1) == -1
+    ctrl.release([0, 1], 7)
+    assert ctrl.done_flags(pos) == [True, True, True]
+    # a new start of a node with the same robots: the commands of the earlier start do not count
+    ctrl.drive([0], 8)
+    assert ctrl.done_flags(pos)[0] is False
+    team = go_to_each([0], [pos[0].tolist()])
+    ctrl.set_team(team, issuer=8)
+    assert ctrl.done_flags(pos)[0] is True
+    ctrl.release([0], 9)  # another node's release leaves node 8's robot alone
+    assert ctrl.driver(0) == 8

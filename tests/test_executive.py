@@ -1,4 +1,5 @@
-"""The executive: faults hold robots, triggers without a replanner fail their task, conditions rate."""
+"""The executive: a unit's fault fails its node and holds its robots, robots wait for their own node's
+command, triggers without a replanner fail their task, conditions rate."""
 
 from __future__ import annotations
 
@@ -7,6 +8,7 @@ import signal
 from pathlib import Path
 
 import numpy as np
+import pytest
 
 from lan2cb.bt import tree_from_data
 from lan2cb.mission import Mission
@@ -45,23 +47,133 @@ def mission(world: World) -> Mission:
     return Mission(id="exec-test", description="test", world=world)
 
 
-def test_a_faulting_unit_is_disabled_and_its_robots_hold(world: World, tmp_path: Path) -> None:
+def test_a_faulting_unit_is_disabled_its_node_fails_and_its_robots_hold(
+    world: World, tmp_path: Path
+) -> None:
     plan = Plan(tree_from_data(two_step_tree()))
     plan.add(Unit("node1.execute", "execute", GO_EAST, 1))
     plan.add(Unit("node1.finished", "finished", NEVER, 1))
     plan.add(Unit("mission_finished", "mission_finished", AFTER_3S))
     outcome, record = execute(mission(world), plan, tmp_path, gif=False)
     assert record["mission_finished"] and record["faults"] == 1
-    faults = [e for e in read_session(tmp_path / "session.jsonl") if e["event"] == "fault"]
+    events = list(read_session(tmp_path / "session.jsonl"))
+    faults = [e for e in events if e["event"] == "fault"]
     assert len(faults) == 1
     assert faults[0]["unit"] == "node1.execute" and faults[0]["error"] == "ZeroDivisionError"
-    assert faults[0]["line"] == 4
+    assert faults[0]["line"] == 4 and faults[0]["kind"] == "execute"
+    (failed,) = [e for e in events if e["event"] == "node_failed"]
+    assert failed["node"] == 1 and failed["t"] == faults[0]["t"]  # in the step of the fault
+    assert failed["reason"].startswith("node1.execute faulted: ZeroDivisionError: ")
     traj = Trajectory.load(tmp_path / "trajectory.npz")
     t_fault = faults[0]["t"]
     after = traj.robots[traj.times > t_fault + 1.0]
     # held: after braking, the robots do not move any more
     assert np.abs(np.diff(after, axis=0)).max() < 1e-9
-    assert outcome.tree.find(1).status == "Running"
+    assert outcome.tree.find(1).status == "Failure"
+    assert record["fault_decided"] is True
+    (entry,) = record["fault_list"]
+    assert entry == {"unit": "node1.execute", "node": 1, "kind": "execute",
+                     "error": "ZeroDivisionError", "message": entry["message"], "t": t_fault,
+                     "effect": "node 1 failed"}  # fmt: skip
+    assert "division by zero" in entry["message"] and "(line 4)" in entry["message"]
+
+
+COMMAND_DONE = (
+    "def finished(state, memory):\n    return all(state.robot(i).command_done for i in (0, 1))\n"
+)
+ROOT_SUCCESS = 'def mission_finished(state, memory):\n    return state.root.status == "Success"\n'
+SPIN_LATER = """
+def execute(state, lib, memory):
+    if memory.get("called"):
+        while True:
+            pass
+    memory["called"] = True
+    return {}
+"""
+
+
+@pytest.mark.parametrize(
+    ("kind", "source", "error"),
+    [
+        ("execute", SPIN_LATER, "Timeout"),
+        ("execute", "def execute(state, lib, memory):\n    return {0: 1 / 0}\n", "ZeroDivisionError"),
+        ("execute", "def execute(state, lib, memory):\n    return {5: lib.commands.hold()}\n",
+         "bad_return"),
+        ("finished", "def finished(state, memory):\n    return state.node(99).status\n", "KeyError"),
+        ("trigger", "def trigger(state, memory):\n    return 1\n", "bad_return"),
+    ],
+    ids=["execute-spins", "execute-raises", "execute-bad-return", "finished-raises",
+         "trigger-bad-return"],
+)  # fmt: skip
+def test_a_node_whose_unit_faults_never_succeeds(
+    world: World, tmp_path: Path, kind: str, source: str, error: str
+) -> None:
+    # held robots used to satisfy a command_done check: the faulted node was marked Success
+    plan = Plan(tree_from_data(two_step_tree()))
+    units = {"execute": "def execute(state, lib, memory):\n    return {}\n",
+             "finished": COMMAND_DONE, kind: source}  # fmt: skip
+    for k, text in units.items():
+        plan.add(Unit(f"node1.{k}", k, text, 1))  # type: ignore[arg-type]
+    plan.add(Unit("node2.execute", "execute", HOLD, 2))
+    plan.add(Unit("node2.finished", "finished", COMMAND_DONE, 2))
+    plan.add(Unit("mission_finished", "mission_finished", ROOT_SUCCESS))
+    _, record = execute(mission(world), plan, tmp_path, gif=False, max_time=5.0)
+    assert record["final_statuses"] == {"0": "Failure", "1": "Failure", "2": "Success"}
+    assert not record["mission_finished"] and record["stop_reason"] == "tree_done"
+    assert record["fault_decided"] is True
+    assert [(f["unit"], f["error"], f["effect"]) for f in record["fault_list"]] == [
+        (f"node1.{kind}", error, "node 1 failed")
+    ]
+    events = [e["event"] for e in read_session(tmp_path / "session.jsonl")]
+    assert events.count("node_failed") == 1 and events.count("finish") == 1  # node 2's
+
+
+def test_robots_wait_for_a_command_of_the_node_that_drives_them(
+    world: World, tmp_path: Path
+) -> None:
+    # node 2 commands its robots only after 1 s: until then the holds left by node 1 are not
+    # node 2's commands, so its command_done check cannot pass
+    plan = Plan(tree_from_data(two_step_tree()))
+    plan.add(Unit("node1.execute", "execute", HOLD, 1))
+    plan.add(Unit("node1.finished", "finished", COMMAND_DONE, 1))
+    late = ("def execute(state, lib, memory):\n    if state.node(2).started_at + 1.0 > state.time:\n"
+            "        return {}\n    return {0: lib.commands.hold(), 1: lib.commands.hold()}\n")  # fmt: skip
+    plan.add(Unit("node2.execute", "execute", late, 2))
+    plan.add(Unit("node2.finished", "finished", COMMAND_DONE, 2))
+    plan.add(Unit("mission_finished", "mission_finished", ROOT_SUCCESS))
+    _, record = execute(mission(world), plan, tmp_path, gif=False, max_time=5.0)
+    assert record["mission_finished"] and record["fault_list"] == []
+    assert record["fault_decided"] is False
+    finishes = {e["node"]: e["t"] for e in read_session(tmp_path / "session.jsonl")
+                if e["event"] == "finish"}  # fmt: skip
+    assert finishes[1] == pytest.approx(0.05)  # its own holds, given at its first step
+    assert finishes[2] >= finishes[1] + 1.0
+
+
+def test_a_unit_the_gate_rejects_fails_its_node_when_it_starts(
+    world: World, tmp_path: Path
+) -> None:
+    plan = holding_plan(ROOT_SUCCESS)
+    plan.add(Unit("node1.finished", "finished", "def finished(state, memory):\n    import os\n", 1))
+    plan.add(Unit("node2.execute", "execute", HOLD, 2))
+    plan.add(Unit("node2.finished", "finished", COMMAND_DONE, 2))
+    _, record = execute(mission(world), plan, tmp_path, gif=False, max_time=5.0)
+    assert record["gate_failures"] == 1 and record["faults"] == 0
+    assert record["final_statuses"] == {"0": "Failure", "1": "Failure", "2": "Success"}
+    (entry,) = record["fault_list"]
+    assert (entry["unit"], entry["error"], entry["t"]) == ("node1.finished", "gate", 0.0)
+    assert entry["effect"] == "node 1 failed" and record["fault_decided"] is True
+
+
+def test_a_faulting_mission_unit_can_no_longer_end_the_run(world: World, tmp_path: Path) -> None:
+    bad = "def mission_finished(state, memory):\n    return state.robot(7).position\n"
+    _, record = execute(mission(world), holding_plan(bad), tmp_path, gif=False, max_time=1.0)
+    assert record["stop_reason"] == "max_time" and record["faults"] == 1
+    (entry,) = record["fault_list"]
+    assert entry["unit"] == "mission_finished" and entry["node"] is None
+    assert entry["effect"] == "mission_finished can no longer end the run"
+    assert record["fault_decided"] is True
+    assert record["final_statuses"]["1"] == "Stopped"  # its node is not to blame
 
 
 def test_trigger_without_replanner_fails_the_task_and_the_sequence_goes_on(

@@ -8,6 +8,12 @@ command (:class:`~.commands.GoToEach`, :class:`~.commands.HoldEach`) is stored a
 without any per-robot Python object, and go-to velocities are computed for all robots at once with
 the same floating-point operations as one robot's (the results are identical bit for bit). Paths
 are followed robot by robot.
+
+The controller also knows, per robot, which node gave its current command (the *issuer*) and which
+running node drives it now (the *driver*), both as the executive's node tokens (one per start of a
+node; -1: none). A robot that a running node drives counts as done only once that node has given it
+a command (:meth:`done_flags`): a hold left from before the node started, or one the executive
+imposed (a faulted unit, a node without an execute unit), is not the node's command.
 """
 
 from __future__ import annotations
@@ -30,6 +36,8 @@ BRAKING = 0.8
 HOLD, VELOCITY, GOTO, PATH = 0, 1, 2, 3
 """Row modes: what kind of command a robot follows."""
 _HOLD = Hold()
+NO_NODE = -1
+"""The issuer or driver of a robot that no node commands or drives."""
 _TEAM_CACHE = 8
 """Team commands whose robot rows are kept (the same command returned every step is looked up
 once)."""
@@ -67,6 +75,8 @@ class Controller:
         self._tol = np.full(n, 0.05)
         self._reached = np.zeros(n, dtype=bool)
         self._vel = np.zeros((n, 2))
+        self._issuer = np.full(n, NO_NODE, dtype=np.int64)  # node token of the current command
+        self._driver = np.full(n, NO_NODE, dtype=np.int64)  # node token of the running node
         self._commands: list[AnyCommand | None] = [_HOLD] * n
         """Each robot's command object (None: a row of a team command, rebuilt on demand)."""
         self._paths: dict[int, _Track] = {}  # row -> track, PATH rows only
@@ -74,11 +84,18 @@ class Controller:
         self._team_goals: dict[int, tuple[GoToEach, np.ndarray]] = {}
 
     # -- commands ----------------------------------------------------------------------------
-    def set_command(self, robot_id: int, command: AnyCommand) -> None:
-        """Give ``robot_id`` a command; the same command again keeps its progress."""
+    def set_command(self, robot_id: int, command: AnyCommand, issuer: int = NO_NODE) -> None:
+        """Give ``robot_id`` a command; the same command again keeps its progress.
+
+        Args:
+            robot_id: the robot.
+            command: its command.
+            issuer: the token of the node whose execute gave it (:data:`NO_NODE`: none).
+        """
         i = self._index.get(robot_id)
         if i is None:
             raise KeyError(f"no robot with id {robot_id}")
+        self._issuer[i] = issuer
         current = self._commands[i]
         if current is command:
             return
@@ -88,15 +105,16 @@ class Controller:
             return
         self._assign(i, command)
 
-    def set_team(self, team: TeamCommand) -> None:
+    def set_team(self, team: TeamCommand, issuer: int = NO_NODE) -> None:
         """Give every robot of a team command its part; a robot whose go-to is unchanged (the
         same point, speed and tolerance, whether it came from a team command or its own) keeps
-        its progress.
+        its progress. ``issuer``: as for :meth:`set_command`.
 
         Raises:
             KeyError: an id that is no robot.
         """
         rows = self.rows(team)
+        self._issuer[rows] = issuer
         paths = self._paths
         if paths:
             for i in rows.tolist():
@@ -130,9 +148,34 @@ class Controller:
         for i in rows.tolist():
             commands[i] = None
 
-    def hold_all(self, robot_ids: Iterable[int]) -> None:
-        """Give every robot of ``robot_ids`` a hold (as ``set_command(rid, hold())`` for each)."""
-        self._hold_rows(self._rows_of(list(robot_ids)))
+    def hold_all(self, robot_ids: Iterable[int], issuer: int = NO_NODE) -> None:
+        """Give every robot of ``robot_ids`` a hold (as ``set_command(rid, hold(), issuer)`` for
+        each; by default nobody's command: the executive's own hold)."""
+        rows = self._rows_of(list(robot_ids))
+        self._hold_rows(rows)
+        self._issuer[rows] = issuer
+
+    # -- who drives whom ---------------------------------------------------------------------
+    def drive(self, robot_ids: Iterable[int], node: int) -> None:
+        """The node with token ``node`` (>= 0) drives ``robot_ids`` from now on: until it gives
+        one of them a command, that robot's command does not count as done (:meth:`done_flags`).
+        """
+        self._driver[self._rows_of(list(robot_ids))] = node
+
+    def release(self, robot_ids: Iterable[int], node: int) -> None:
+        """The node with token ``node`` no longer drives ``robot_ids`` (robots another node
+        drives now are left alone); their commands count as done by themselves again."""
+        rows = self._rows_of(list(robot_ids))
+        rows = rows[self._driver[rows] == node]
+        self._driver[rows] = NO_NODE
+
+    def issuer(self, robot_id: int) -> int:
+        """The token of the node that gave ``robot_id``'s current command (:data:`NO_NODE`)."""
+        return int(self._issuer[self._index[robot_id]])
+
+    def driver(self, robot_id: int) -> int:
+        """The token of the node driving ``robot_id`` now (:data:`NO_NODE`: none)."""
+        return int(self._driver[self._index[robot_id]])
 
     def rows(self, team: TeamCommand) -> np.ndarray:
         """The rows (world order) of a team command's robots (kept for the last few commands).
@@ -221,7 +264,9 @@ class Controller:
         """Per robot (world order): is its current command complete at ``positions`` (N, 2)?
 
         A go-to within its tolerance of the goal, a non-looping path on its last waypoint within
-        its tolerance, a hold: True. Still driving, a looping path, a velocity: False.
+        its tolerance, a hold: True. Still driving, a looping path, a velocity: False. A robot
+        that a node drives (:meth:`drive`) whose current command that node did not give is never
+        done: its node has not commanded it yet.
         """
         pos = np.asarray(positions, dtype=np.float64).reshape(-1, 2)
         mode = self._mode
@@ -232,11 +277,16 @@ class Controller:
             done[rows] = self._reached[rows] | (dist <= self._tol[rows])
         for i in self._paths:
             done[i] = self._path_done(i, pos[i])
+        driver = self._driver
+        done &= (driver == NO_NODE) | (self._issuer == driver)
         return done.tolist()
 
     def is_done(self, robot_id: int, position: Sequence[float]) -> bool:
-        """Is ``robot_id``'s current command complete with the robot at ``position``?"""
+        """Is ``robot_id``'s current command complete with the robot at ``position``? (As in
+        :meth:`done_flags`: never while its driving node has not commanded it.)"""
         i = self._index[robot_id]
+        if self._driver[i] != NO_NODE and self._issuer[i] != self._driver[i]:
+            return False
         mode = self._mode[i]
         if mode == HOLD:
             return True

@@ -7,10 +7,24 @@ ticks. An action that finishes advances the tree (deterministic semantics) and t
 actions get their units deployed; a trigger calls the replanner. Every event goes to the session log.
 A stop request (SIGINT/SIGTERM, :mod:`.stopping`) is checked before every tick and ends the run
 with the stop reason ``interrupted``.
+
+Faults. A unit that faults (an error, a budget, a Timeout, a crash, a protocol breach, a bad return
+value: the sandbox disables it) or that the gate rejects when its node starts takes its node down:
+the node ends as ``Failure`` in the same step (a ``node_failed`` event says which unit and why), its
+robots hold, and neither its ``finished`` nor its ``trigger`` is asked again. A faulted
+mission-finish unit can no longer end the run (it ends when the tree is done or at a limit). Every
+fault is a ``fault`` event and an entry of :attr:`RunOutcome.fault_list`; a fault that failed a node
+or the mission unit makes :attr:`RunOutcome.fault_decided` true.
+
+Command progress. Each start of a node gets a token; the controller knows which node drives each
+robot and which node gave its current command, and ``state.robot(i).command_done`` is False for a
+robot whose driving node has not commanded it yet (a hold left from before the node started, or one
+the executive imposed, is not the node's command).
 """
 
 from __future__ import annotations
 
+import itertools
 import time
 from collections import Counter
 from collections.abc import Callable
@@ -37,6 +51,7 @@ from ..viz.animation import StatusFrame
 from .actuation import Actuator
 from .outcome import (
     Deployment,
+    FaultRecord,
     RunOutcome,
     node_key,
     running_nodes,
@@ -64,6 +79,8 @@ class _Deployed:
     execute: str | None
     trigger: str | None
     finished: str | None
+    token: int = -1
+    """This start of the node (the controller's driver and issuer of its robots' commands)."""
     fresh: bool = True
     """True until the node's first control step is over: its trigger and finished are first
     called on its second step, once its execute's commands are the robots' commands."""
@@ -137,6 +154,12 @@ class Executive:
         self.clock = NodeClock()
         self._last_error = ""
         self._node_rows: list[list[Any]] = []
+        self._tokens = itertools.count()
+        self.fault_list: list[FaultRecord] = []
+        """Every fault of the run, in order (units and the plant)."""
+        self._doomed: dict[int, FaultRecord] = {}  # running nodes a fault ends as Failure
+        self._reported: set[str] = set()  # units whose fault is reported (until reloaded)
+        self._fault_decided = False
 
     # -- deployment -------------------------------------------------------------------------
     def _load(self, unit: Unit, robot_ids: list[int] | None) -> str | None:
@@ -147,7 +170,11 @@ class Executive:
         except GateError as exc:
             self.counts["gate_failures"] += 1
             self._event("gate_failure", unit=unit.unit_id, kind=unit.kind, problems=str(exc))
+            message = f"rejected by the code gate: {exc}"
+            t = round(self.sim.time, 6)
+            self._unit_faulted(FaultRecord(unit.unit_id, unit.node, unit.kind, "gate", message, t))
             return None
+        self._reported.discard(unit.unit_id)
         self.deployed[unit.unit_id] = unit
         node = self.tree.get(unit.node) if unit.node is not None else None
         key = node_key(node) if node is not None else None
@@ -160,12 +187,28 @@ class Executive:
         self._load(unit, None)
 
     def _start_ready(self) -> None:
-        """Start every ready action that is not running yet and deploy its units."""
+        """Start every ready action that is not running yet and deploy its units; an action whose
+        unit the gate rejects fails at once (and what becomes ready then starts too)."""
+        while self._start_fresh():
+            doomed = [idx for idx in self._running if idx in self._doomed]
+            if not doomed:
+                return
+            for idx in doomed:
+                self._fail_node(self._running[idx].node, self._doomed.pop(idx))
+            self._sync_running()
+            self._tree_changed("update")
+
+    def _start_fresh(self) -> bool:
+        """Start the ready actions not running yet; False when there was none."""
         fresh = [n for n in self.select_ready(self.tree) if n.idx not in self._running]
         if not fresh:
-            return
+            return False
         self.tree = start(self.tree, [n.idx for n in fresh])
         self._observe_tree()
+        tokens = {}
+        for node in fresh:  # from now on the node's robots wait for its commands
+            tokens[node.idx] = next(self._tokens)
+            self.controller.drive(node.robot_ids, tokens[node.idx])
         state = self.state()
         by_id = {u.unit_id: u for u in self.units.units_for(self.tree, fresh, state)}
         mission = by_id.pop(MISSION_UNIT, None)
@@ -179,19 +222,22 @@ class Executive:
                 robots = list(node.robot_ids) if kind == "execute" else None
                 ids[kind] = self._load(unit, robots) if unit is not None else None  # type: ignore[index]
             self._running[node.idx] = _Deployed(
-                node, ids["execute"], ids["trigger"], ids["finished"]
+                node, ids["execute"], ids["trigger"], ids["finished"], tokens[node.idx]
             )
             self._event("start", node=node.idx, task=node.task_name, robots=node.robot_ids)
         self._tree_changed("start")
+        return True
 
     def _stop_node(self, idx: int) -> None:
         deployed = self._running.pop(idx, None)
         if deployed is None:
             return
+        self._doomed.pop(idx, None)
         for uid in (deployed.execute, deployed.trigger, deployed.finished):
             if uid is not None:
                 self.sandbox.unload(uid)
         self.controller.stop_all(deployed.node.robot_ids, self.sim.robot_positions)
+        self.controller.release(deployed.node.robot_ids, deployed.token)
 
     def _sync_running(self) -> None:
         """Stop the deployed actions that the tree no longer has running."""
@@ -219,21 +265,56 @@ class Executive:
         self._event("tree", why=why, tree=self.tree.to_data(), text=render_text(self.tree))
 
     def _fault(self, result: CallResult, node: int | None) -> None:
+        """A unit's call that failed (status "error"), or a unit found disabled without one (a
+        reload after a sandbox restart failed): reported once until the unit is loaded again."""
+        uid = result.unit_id
+        if uid in self._reported:
+            return
+        error, message, line, tb = result.error, result.message, result.line, result.traceback
+        if result.status == "disabled":
+            recorded = [f for f in getattr(self.sandbox, "faults", ()) if f.unit_id == uid]
+            if recorded:
+                last = recorded[-1]
+                error, message, line, tb = last.error, last.reason, last.line, last.traceback
+        unit = self.deployed.get(uid)
+        kind = unit.kind if unit is not None else uid.rpartition(".")[2]
         self.counts["faults"] += 1
-        self._event(
-            "fault",
-            unit=result.unit_id,
-            node=node,
-            error=result.error,
-            message=result.message,
-            line=result.line,
-            traceback=result.traceback,
-        )
+        self._event("fault", unit=uid, node=node, kind=kind, error=error, message=message,
+                    line=line, traceback=tb)  # fmt: skip
+        where = f" (line {line})" if line else ""
+        record = FaultRecord(uid, node, kind, error or "fault", f"{message}{where}",
+                             round(self.sim.time, 6))  # fmt: skip
+        self._unit_faulted(record)
+
+    def _unit_faulted(self, record: FaultRecord) -> None:
+        """Note a unit's fault: its node is to fail (the mission unit can no longer fire)."""
+        if record.unit is not None:
+            self._reported.add(record.unit)
+        self.fault_list.append(record)
+        if record.node is None:
+            record.effect = "mission_finished can no longer end the run"
+            self._fault_decided = True
+        else:
+            self._doomed.setdefault(record.node, record)
+
+    def _fail_node(self, node: Node, cause: FaultRecord) -> None:
+        """End a running node as Failure because one of its units faulted."""
+        current = self.tree.get(node.idx)
+        if current is None or current.status != "Running":
+            return
+        reason = f"{cause.unit} faulted: {cause.describe()}"
+        self._event("node_failed", node=node.idx, task=node.task_name, unit=cause.unit,
+                    error=cause.error, reason=reason)  # fmt: skip
+        self.tree = self.apply_finish(self.tree, node.idx, False)
+        cause.effect = f"node {node.idx} failed"
+        self._fault_decided = True
 
     def _plant_fault(self, what: str, ident: int, message: str) -> None:
         """A fault of the plant itself (a fleet robot's stale pose): counted and logged."""
         self.counts["faults"] += 1
         self._event("fleet_fault", message=message, **{what: ident})
+        self.fault_list.append(FaultRecord(None, None, "fleet", "fleet", message,
+                                           round(self.sim.time, 6), f"{what} {ident}"))  # fmt: skip
 
     # -- the loop -----------------------------------------------------------------------------
     def run(self, max_time: float | None = None, max_wall: float | None = None) -> RunOutcome:
@@ -317,6 +398,8 @@ class Executive:
             wall_s=wall,
             tree=self.tree,
             faults=self.counts["faults"],
+            fault_list=[f.to_data() for f in self.fault_list],
+            fault_decided=self._fault_decided,
             gate_failures=self.counts["gate_failures"],
             replans=self.counts["replans"],
             shield=dict(self.actuator.counts),
@@ -359,41 +442,55 @@ class Executive:
         state = self.state(compact=True)
         results = self.sandbox.tick(state, calls) if calls else {}
         for uid, res in results.items():
-            if res.status == "error":
+            if not res.ok:  # an error now, or disabled since a sandbox restart
                 self._fault(res, owner[uid])
 
-        # Commands of running actions; a faulted execute unit holds its robots.
+        # Commands of running actions; a node that faulted (or has no execute unit) holds its
+        # robots, which then wait for a command of their node (command_done False).
         controller = self.controller
-        for dep in self._running.values():
+        doomed = self._doomed
+        for idx, dep in self._running.items():
             res = results.get(dep.execute) if dep.execute else None
-            if res is not None and res.ok:
+            if res is not None and res.ok and idx not in doomed:
+                token = dep.token
                 for rid, cmd in res.value.items():
-                    controller.set_command(rid, cmd)
+                    controller.set_command(rid, cmd, token)
                 for team in getattr(res.value, "teams", ()):
-                    controller.set_team(team)
-            elif res is not None or dep.execute is None:
+                    controller.set_team(team, token)
+            elif res is not None or dep.execute is None or idx in doomed:
                 controller.hold_all(dep.node.robot_ids)
 
-        if evaluate:
-            self._conditions(results, state)
-            if _true(results.get(MISSION_UNIT)):
-                self._event("mission_finished")
-                return "mission_finished"
+        if evaluate or doomed:
+            self._conditions(results, state, evaluate)
+        if evaluate and _true(results.get(MISSION_UNIT)):
+            self._event("mission_finished")
+            return "mission_finished"
         self.actuator.step()
         return None
 
-    def _conditions(self, results: dict[str, CallResult], state: dict[str, Any]) -> None:
+    def _conditions(
+        self, results: dict[str, CallResult], state: dict[str, Any], evaluate: bool = True
+    ) -> None:
+        """Apply this step's outcomes: nodes whose units faulted fail (always); with
+        ``evaluate``, nodes whose trigger fired are replanned and nodes whose finished returned
+        True succeed."""
+        failed = [dep.node for idx, dep in self._running.items() if idx in self._doomed]
+        live = [dep for idx, dep in self._running.items() if idx not in self._doomed]
         triggered = [
-            dep.node
-            for dep in self._running.values()
-            if dep.trigger and _true(results.get(dep.trigger))
+            dep.node for dep in live if evaluate and dep.trigger and _true(results.get(dep.trigger))
         ]
         done = [
             dep.node
-            for dep in self._running.values()
-            if dep.finished and _true(results.get(dep.finished)) and dep.node not in triggered
+            for dep in live
+            if evaluate
+            and dep.finished
+            and _true(results.get(dep.finished))
+            and dep.node not in triggered
         ]
         changed = False
+        for node in failed:
+            self._fail_node(node, self._doomed.pop(node.idx))
+            changed = True
         for node in triggered:
             current = self.tree.get(node.idx)
             if current is None or current.status != "Running":

@@ -6,6 +6,9 @@ ended it (the mission-finish condition, a limit, an interruption, an error), so 
 run never looks like work still going on. It appears in ``result.json``'s ``final_statuses``, in
 the last frame of the executive's timeline (the GIF's last frames) and as the ``stopped`` list of
 the session's ``run_end`` event; ``plan/bt.json`` keeps the tree as it was (``Running``).
+
+Faults are kept as :class:`FaultRecord` s (``result.json``'s ``fault_list``), and
+:func:`fault_lines` turns them into the bounded console lines that end a run.
 """
 
 from __future__ import annotations
@@ -19,6 +22,83 @@ from .plan import Unit
 
 STOPPED = "Stopped"
 """The recorded status of a node that was running when the run ended."""
+
+MAX_FAULT_MESSAGE_CHARS = 1000
+"""Longest message of one fault in ``result.json`` (``session.jsonl`` has it whole)."""
+MAX_FAULT_LINES = 10
+"""Most faults the end of a run lists on the console (then "... and K more")."""
+MAX_FAULT_LINE_CHARS = 240
+"""Longest reason on one fault's console line, characters."""
+
+
+@dataclass
+class FaultRecord:
+    """One fault of a run: a unit that faulted or that the gate rejected when its node started,
+    or the plant's own (a fleet robot's stale pose).
+
+    Attributes:
+        unit: the unit id (None for a plant fault).
+        node: its node (None for the mission unit and the plant).
+        kind: the unit's kind ("execute", "trigger", "finished", "mission_finished"; "fleet").
+        error: the error type ("ZeroDivisionError", "Timeout", "budget", "crash", "protocol",
+            "bad_return", "gate", "reload", "fleet", ...).
+        message: what went wrong, in plain words (with the unit's line when known).
+        t: simulated seconds when it happened.
+        effect: what it did to the run ("node 2 failed", "mission_finished can no longer end the
+            run", or for the plant the robot or object concerned).
+    """
+
+    unit: str | None
+    node: int | None
+    kind: str
+    error: str
+    message: str
+    t: float
+    effect: str = ""
+
+    def describe(self) -> str:
+        """``Error: message`` (the message alone for the gate and the plant)."""
+        return describe_fault(self.error, self.message)
+
+    def to_data(self) -> dict[str, Any]:
+        """The record as ``result.json`` holds it (the message bounded)."""
+        message = self.message
+        if len(message) > MAX_FAULT_MESSAGE_CHARS:
+            message = f"{message[:MAX_FAULT_MESSAGE_CHARS]} ... ({len(message)} characters)"
+        return {"unit": self.unit, "node": self.node, "kind": self.kind, "error": self.error,
+                "message": message, "t": self.t, "effect": self.effect}  # fmt: skip
+
+
+def describe_fault(error: str, message: str) -> str:
+    """A fault's reason: ``Error: message``, or the message alone for the gate (it says so) and
+    the plant."""
+    return f"{error}: {message}" if error and error not in ("fleet", "gate") else message
+
+
+def fault_line(fault: dict[str, Any]) -> str:
+    """One fault of ``result.json``'s ``fault_list`` as one console line: who, why, what it did.
+
+    Example:
+        fault_line(f)  # "fault: node2.execute at 0.05 s: Timeout: still running ...; node 2 failed"
+    """
+    who = fault.get("unit") or f"fleet {fault.get('effect', '')}".strip()
+    message = " ".join(str(fault.get("message", "")).split())
+    reason = describe_fault(str(fault.get("error") or ""), message)
+    if len(reason) > MAX_FAULT_LINE_CHARS:
+        reason = reason[: MAX_FAULT_LINE_CHARS - 3].rstrip() + "..."
+    effect = fault.get("effect") if fault.get("unit") else ""
+    t = fault.get("t")
+    when = f" at {float(t):.2f} s" if isinstance(t, int | float) else ""
+    return f"fault: {who}{when}: {reason}" + (f"; {effect}" if effect else "")
+
+
+def fault_lines(faults: list[dict[str, Any]], limit: int = MAX_FAULT_LINES) -> list[str]:
+    """The console lines of a run's faults: one per fault, at most ``limit``, then
+    "... and K more faults (session.jsonl has every one)"."""
+    lines = [fault_line(f) for f in faults[:limit]]
+    if len(faults) > limit:
+        lines.append(f"... and {len(faults) - limit} more faults (session.jsonl has every one)")
+    return lines
 
 
 @dataclass(frozen=True)
@@ -55,6 +135,11 @@ class RunOutcome:
     """The sandbox worker's hardening report (``Sandbox.hardening``)."""
     deployments: list[Deployment] = field(default_factory=list)
     """Every deployment, in order (units of nodes a replan replaced included)."""
+    fault_list: list[dict[str, Any]] = field(default_factory=list)
+    """Every fault, in order (:meth:`FaultRecord.to_data`)."""
+    fault_decided: bool = False
+    """True when a fault decided the outcome: a node ended as Failure because one of its units
+    faulted, or the mission-finish unit faulted (and could no longer end the run)."""
 
     @property
     def final_statuses(self) -> dict[str, str]:

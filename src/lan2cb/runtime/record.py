@@ -11,6 +11,7 @@ from .outcome import RunOutcome
 
 EMPTY_LLM: dict[str, Any] = {
     "calls": 0, "input_tokens": 0, "output_tokens": 0, "cost_usd": 0.0, "errors": 0, "repairs": 0,
+    "rejected_units": 0, "rejected_replies": 0,
 }  # fmt: skip
 
 
@@ -27,7 +28,10 @@ def result_record(mission: Mission, outcome: RunOutcome, **extra: Any) -> dict[s
     """The ``result.json`` of a run (DESIGN section 6 plus the executive's counts).
 
     ``started`` is true (false in :func:`failed_record`); ``final_statuses`` shows a node still
-    running at the end as ``Stopped`` (:mod:`.outcome`)."""
+    running at the end as ``Stopped`` (:mod:`.outcome`); ``faults`` counts the faults and
+    ``fault_list`` lists them (unit, node, kind, error, message, t, effect); ``fault_decided`` is
+    true when a fault decided the outcome (a node failed because its unit faulted, or the
+    mission-finish unit faulted)."""
     record: dict[str, Any] = {
         "mission": mission.id,
         "model": None,
@@ -42,6 +46,8 @@ def result_record(mission: Mission, outcome: RunOutcome, **extra: Any) -> dict[s
         "wall_s": round(outcome.wall_s, 3),
         "llm": dict(EMPTY_LLM),
         "faults": outcome.faults,
+        "fault_list": list(outcome.fault_list),
+        "fault_decided": outcome.fault_decided,
         "gate_failures": outcome.gate_failures,
         "replans": outcome.replans,
         "shield": outcome.shield,
@@ -62,7 +68,8 @@ def failed_record(mission: Mission, reason: str, message: str) -> dict[str, Any]
         "mission": mission.id, "model": None, "template": None, "success": None,
         "started": False, "mission_finished": False, "stop_reason": reason, "stop_message": message,
         "message": message, "sim_time_s": 0.0, "ticks": 0, "wall_s": 0.0, "llm": dict(EMPTY_LLM),
-        "faults": 0, "gate_failures": 0, "replans": 0, "shield": {}, "final_statuses": {},
+        "faults": 0, "fault_list": [], "fault_decided": False, "gate_failures": 0, "replans": 0,
+        "shield": {}, "final_statuses": {},
     }  # fmt: skip
 
 

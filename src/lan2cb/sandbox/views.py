@@ -36,7 +36,9 @@ class RobotView(NamedTuple):
         command_done: True when the robot's current command is complete: a go_to reached
             within its tolerance, a follow_path at its last waypoint within its tolerance, a
             hold; False while it is still driving, for a looping path and for velocity. The
-            current command is the one its execute returned at the previous control step.
+            current command is the one its execute returned at the previous control step. A
+            robot of a running node counts only a command of that node: False until the node's
+            execute has given it one (a hold left from an earlier node does not count).
 
     Example:
         arrived = all(state.robot(i).command_done for i in (0, 1, 2))
