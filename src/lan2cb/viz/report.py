@@ -18,11 +18,11 @@ from collections import defaultdict
 from pathlib import Path
 from typing import Any
 
-import yaml
 from jinja2 import Environment, PackageLoader, StrictUndefined
 
 from ..errors import Lan2cbError
 from ..runtime.session import read_session
+from ..world.io import parse_yaml
 from .palette import legend_entries, status_colors
 from .report_tree import build_timeline, ids_text, tree_view
 
@@ -254,9 +254,7 @@ def load_run(run_dir: Path) -> dict[str, Any]:
     record = json.loads(result_path.read_text(encoding="utf-8")) if result_path.is_file() else {}
     events = list(read_session(session_path)) if session_path.is_file() else []
     mission_path = run_dir / "mission.yaml"
-    mission = (
-        yaml.safe_load(mission_path.read_text(encoding="utf-8")) if mission_path.is_file() else {}
-    )
+    mission = parse_yaml(mission_path.read_text(encoding="utf-8")) if mission_path.is_file() else {}
     mission = mission if isinstance(mission, dict) else {}
     bt_path = run_dir / "plan" / "bt.json"
     tree = json.loads(bt_path.read_text(encoding="utf-8")) if bt_path.is_file() else None

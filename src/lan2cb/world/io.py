@@ -57,23 +57,30 @@ def problems_from_pydantic(err: pydantic.ValidationError, prefix: str = "") -> l
     return problems
 
 
-def read_yaml(path: str | Path) -> Any:
-    """Parse a YAML file; a syntax error becomes a :class:`ValidationError` naming the line.
+def parse_yaml(text: str) -> Any:
+    """``yaml.safe_load(text)``, faster: libyaml's parser where PyYAML has it (about 3x faster on a
+    10,000-robot world) with PyYAML's own safe constructors. Text it rejects is parsed again by
+    PyYAML's pure-Python parser, so what is accepted and the errors raised are PyYAML's.
 
-    libyaml's parser is used where PyYAML has it (about 3x faster on a 10,000-robot world), with
-    PyYAML's own safe constructors; a file it rejects is parsed again by PyYAML's pure-Python
-    parser, so what is accepted and the error messages are PyYAML's.
+    Raises:
+        yaml.YAMLError: the text is not YAML.
     """
-    p = Path(path)
-    text = read_text(p)
     fast = getattr(yaml, "CSafeLoader", None)
     if fast is not None:
         try:
             return yaml.load(text, Loader=fast)
         except yaml.YAMLError:
             pass
+    return yaml.safe_load(text)
+
+
+def read_yaml(path: str | Path) -> Any:
+    """Parse a YAML file (:func:`parse_yaml`); a syntax error becomes a :class:`ValidationError`
+    naming the line."""
+    p = Path(path)
+    text = read_text(p)
     try:
-        return yaml.safe_load(text)
+        return parse_yaml(text)
     except yaml.YAMLError as exc:
         mark = getattr(exc, "problem_mark", None)
         where = f"line {mark.line + 1}, column {mark.column + 1}" if mark else ""
