@@ -17,6 +17,7 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt
 import numpy as np
 from matplotlib.axes import Axes
+from matplotlib.collections import LineCollection
 from matplotlib.figure import Figure
 from PIL import Image
 
@@ -97,10 +98,11 @@ def save_gif(
     has_tree = bool(timeline)
     fig, ax, tree_ax = make_figure(world, tree=has_tree)
     colors = [robot_color(world, i) for i in range(len(world.robots))]
-    trails = [ax.plot([], [], "-", lw=0.8, color=c, alpha=0.6, animated=True)[0] for c in colors]
+    trails = LineCollection([], lw=0.8, colors=colors, alpha=0.6, zorder=2, animated=True)
+    ax.add_collection(trails, autolim=False)  # one collection: 10,000 trails draw like one
     robot_dots = ax.scatter(robots[0, :, 0], robots[0, :, 1], s=60, c=colors, edgecolors="black",
                             zorder=5, animated=True)  # fmt: skip
-    dynamic: list[Any] = [*trails, robot_dots]
+    dynamic: list[Any] = [trails, robot_dots]
     obj_dots = None
     if len(world.objects):
         obj_dots = ax.scatter(objects[0, :, 0], objects[0, :, 1], s=18,
@@ -126,8 +128,7 @@ def save_gif(
                     fig.canvas.draw()
                     background = fig.canvas.copy_from_bbox(fig.bbox)
             fig.canvas.restore_region(background)
-            for i, line in enumerate(trails):
-                line.set_data(robots[: k + 1, i, 0], robots[: k + 1, i, 1])
+            trails.set_segments(list(robots[: k + 1].swapaxes(0, 1)))
             robot_dots.set_offsets(robots[k])
             if obj_dots is not None:
                 obj_dots.set_offsets(objects[k])

@@ -11,6 +11,7 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt
 import numpy as np
 from matplotlib.axes import Axes
+from matplotlib.collections import LineCollection, PatchCollection
 from matplotlib.patches import Circle as CirclePatch
 from matplotlib.patches import Polygon as PolygonPatch
 from matplotlib.patches import Rectangle
@@ -18,6 +19,8 @@ from matplotlib.patches import Rectangle
 from ..world.model import Shaped, World
 
 ROBOT_COLORS = plt.get_cmap("tab10").colors
+LABELLED_ROBOTS = 200
+"""Pictures label robots with their ids in teams up to this size (beyond, labels only overlap)."""
 
 
 def robot_color(world: World, index: int) -> str | tuple[float, ...]:
@@ -61,32 +64,33 @@ def draw_state(
     objects: np.ndarray,
     trails: np.ndarray | None = None,
 ) -> None:
-    """Draw robots (discs with ids), objects and optional robot trails (T, N, 2) on ``ax``."""
+    """Draw robots (discs with ids), objects and optional robot trails (T, N, 2) on ``ax``.
+
+    Robots and trails are one collection each (a 10,000-robot picture takes a second, not a
+    minute); robots are labelled with their ids in teams of up to :data:`LABELLED_ROBOTS`.
+    """
+    colors = [robot_color(world, i) for i in range(len(world.robots))]
     if trails is not None and len(trails) > 1:
-        for i in range(trails.shape[1]):
-            ax.plot(
-                trails[:, i, 0],
-                trails[:, i, 1],
-                "-",
-                lw=0.8,
-                color=robot_color(world, i),
-                alpha=0.6,
-            )
-    for i, robot in enumerate(world.robots):
-        x, y = robots[i]
-        ax.add_patch(
-            CirclePatch((x, y), robot.radius, fc=robot_color(world, i), ec="black", lw=0.6)
-        )
-        ax.text(x, y, str(robot.id), ha="center", va="center", fontsize=6, color="white")
+        segments = [trails[:, i, :] for i in range(trails.shape[1])]
+        ax.add_collection(LineCollection(segments, lw=0.8, colors=colors, alpha=0.6, zorder=2))
+    discs = [CirclePatch((x, y), r.radius) for (x, y), r in zip(robots, world.robots, strict=True)]
+    ax.add_collection(
+        PatchCollection(discs, facecolors=colors, edgecolors="black", linewidths=0.6, zorder=1)
+    )
+    if len(world.robots) <= LABELLED_ROBOTS:
+        for (x, y), robot in zip(robots, world.robots, strict=True):
+            ax.text(x, y, str(robot.id), ha="center", va="center", fontsize=6, color="white")
+    groups: dict[tuple[str, str], list[int]] = {}  # one marker line per kind and colour
     for j, obj in enumerate(world.objects):
-        x, y = objects[j]
-        marker = {"herdable": "o", "target": "*", "static": "s"}[obj.kind]
+        groups.setdefault((obj.kind, obj.color), []).append(j)
+    for (kind, color), members in groups.items():
+        marker = {"herdable": "o", "target": "*", "static": "s"}[kind]
         ax.plot(
-            [x],
-            [y],
+            objects[members, 0],
+            objects[members, 1],
             marker,
-            ms=5 if obj.kind != "target" else 9,
-            color=obj.color,
+            ms=5 if kind != "target" else 9,
+            color=color,
             mec="black",
             mew=0.4,
         )
