@@ -5,6 +5,7 @@ from __future__ import annotations
 import json
 from pathlib import Path
 
+import pytest
 import yaml
 from typer.testing import CliRunner
 
@@ -185,3 +186,84 @@ def test_run_refuses_a_bad_time_limit_or_condition_period(tmp_path: Path) -> Non
         assert reason in result.output
         assert "Traceback" not in result.output
         assert not (out / "result.json").exists()
+
+
+# ---------------------------------------------------------------- faults decide the outcome
+
+FAULT_TREE = {
+    "idx": 0, "node_type": "Sequence", "task_name": "mission",
+    "children": [{"idx": 1, "node_type": "Action", "task_name": "line up",
+                  "action_type": "visit_points", "robot_ids": [0, 1, 2]}],
+}  # fmt: skip
+RAISES = "def execute(state, lib, memory):\n    return {0: lib.commands.go_to((1 / 0, 0.0))}\n"
+SPINS = """def execute(state, lib, memory):
+    if memory.get("called"):
+        while True:
+            pass
+    memory["called"] = True
+    return {0: lib.commands.hold(), 1: lib.commands.hold(), 2: lib.commands.hold()}
+"""
+
+
+def _fault_mission(root: Path, world_data: dict, execute: str) -> Path:
+    """A mission folder with a hand-written plan: one action whose ``finished`` checks
+    command_done, and a mission unit that fires once that action has ended either way."""
+    plan = root / "plan"
+    plan.mkdir(parents=True)
+    mission = {"id": "faulty", "category": "A", "description": "line up", "world": world_data,
+               "limits": {"max_time": 5}}  # fmt: skip
+    (root / "mission.yaml").write_text(yaml.safe_dump(mission))
+    (plan / "bt.json").write_text(json.dumps(FAULT_TREE))
+    (plan / "node1_execute.py").write_text(execute)
+    (plan / "node1_finished.py").write_text(
+        "def finished(state, memory):\n"
+        "    return all(state.robot(i).command_done for i in (0, 1, 2))\n"
+    )
+    (plan / "mission_finished.py").write_text(
+        "def mission_finished(state, memory):\n    return state.node(1).finished_at is not None\n"
+    )
+    return root
+
+
+@pytest.mark.parametrize(
+    ("execute", "error", "line"), [(RAISES, "ZeroDivisionError", 2), (SPINS, "Timeout", None)],
+    ids=["raises", "spins"],
+)  # fmt: skip
+def test_a_fault_that_decides_the_outcome_is_named_and_exits_1(
+    tmp_path: Path, world_data: dict, execute: str, error: str, line: int | None
+) -> None:
+    folder = _fault_mission(tmp_path / "mission", world_data, execute)
+    out = tmp_path / "run"
+    result = runner.invoke(app, ["run", str(folder), "--no-gif", "--out", str(out)])
+    assert result.exit_code == 1, result.output
+    lines = result.output.splitlines()
+    # mission_finished fired, but on a node that failed: the run does not count as a success
+    assert any(x.startswith("mission finished after") and "faults 1" in x for x in lines)
+    assert any(x.startswith("node 1 failed at ") and f"node1.execute faulted: {error}: " in x
+               for x in lines), result.output  # fmt: skip
+    (fault,) = [x.strip() for x in lines if x.strip().startswith("fault: ")]
+    assert fault.startswith("fault: node1.execute at ") and f": {error}: " in fault
+    assert fault.endswith("; node 1 failed")
+    if line is not None:
+        assert fault.endswith(f"(line {line}); node 1 failed")
+    assert "a unit fault decided the outcome" in result.output
+    record = json.loads((out / "result.json").read_text())
+    assert record["mission_finished"] is True and record["fault_decided"] is True
+    assert record["final_statuses"]["1"] == "Failure"
+    assert [(f["unit"], f["error"]) for f in record["fault_list"]] == [("node1.execute", error)]
+
+
+def test_fault_lines_are_bounded() -> None:
+    from lan2cb.runtime.outcome import FaultRecord, fault_lines
+
+    faults = [
+        FaultRecord(
+            f"node{i}.execute", i, "execute", "KeyError", "x" * 5000, 0.5, f"node {i} failed"
+        )
+        for i in range(13)
+    ]
+    lines = fault_lines([f.to_data() for f in faults])
+    assert len(lines) == 11 and lines[-1] == "... and 3 more faults (session.jsonl has every one)"
+    assert lines[0].startswith("fault: node0.execute at 0.50 s: KeyError: xxx")
+    assert lines[0].endswith("...; node 0 failed") and len(lines[0]) < 320
+    assert len(faults[0].to_data()["message"]) < 1100  # result.json keeps a bounded message

@@ -8,6 +8,7 @@ import json
 from pathlib import Path
 
 import pytest
+import yaml
 from typer.testing import CliRunner
 
 from fake_openai import FakeOpenAI
@@ -174,6 +175,115 @@ def test_bad_answers_are_repaired_and_counted(tmp_path: Path) -> None:
         if e["event"] == "llm" and e["stage"] == "repair_code"
     ]
     assert "line 2" in repair_prompts[0] and "KeyError" in repair_prompts[1]
+    # each rejection is an event: the prose tree (a whole reply), then the code units
+    rejected = [e for e in events if e["event"] == "rejected"]
+    assert (rejected[0]["stage"], rejected[0]["unit"], rejected[0]["cause"]) == (
+        "tree",
+        None,
+        "invalid",
+    )
+    tree_repair = next(e["request"]["messages"][-1]["content"] for e in events
+                       if e["event"] == "llm" and e["stage"] == "repair_tree")  # fmt: skip
+    assert rejected[0]["text"] in tree_repair and rejected[0]["repair"] == 1
+    assert record["llm"]["rejected_replies"] == 1
+    assert record["llm"]["rejected_units"] == len(rejected) - 1
+    assert [e["cause"] for e in rejected if e["unit"] == "node2.execute"] == ["gate", "dry_run"]
+
+
+def _rejecting_mission(root: Path) -> tuple[Path, str]:
+    """A01 whose first code reply has a node 2 execute that raises and a node 3 finished the gate
+    refuses; the repair reply is the reference code (the mission folder, the good code)."""
+    source = DATASET / MISSIONS[0]
+    root.mkdir()
+    for name in ("mission.yaml", "oracle.py"):
+        (root / name).write_text((source / name).read_text())
+    script = yaml.safe_load((source / "reference.yaml").read_text())
+    responses = script["responses"]
+    at = next(i for i, r in enumerate(responses) if r["stage"] == "code")
+    good = responses[at]["text"]
+    start = good.index("# node 2 execute")
+    end = good.index("```", start)
+    raises = "# node 2 execute\ndef execute(state, lib, memory):\n    return {0: 1 / 0}\n"
+    bad = good[:start] + raises + good[end:]
+    start = bad.index("# node 3 finished")
+    end = bad.index("```", start)
+    gated = "# node 3 finished\ndef finished(state, memory):\n    import os\n    return True\n"
+    bad = bad[:start] + gated + bad[end:]
+    responses[at] = {"stage": "code", "text": bad}
+    responses.insert(at + 1, {"stage": "repair_code", "text": good})
+    (root / "reference.yaml").write_text(yaml.safe_dump(script, sort_keys=False))
+    return root, good
+
+
+def test_rejected_units_are_logged_counted_and_printed(tmp_path: Path) -> None:
+    folder, _ = _rejecting_mission(tmp_path / "mission")
+    out = tmp_path / "run"
+    result = runner.invoke(app, ["run", str(folder), "--no-gif", "--out", str(out)])
+    assert result.exit_code == 0, result.output
+    lines = result.output.splitlines()
+    execute_line = next(x for x in lines if x.startswith("node 2 execute rejected: "))
+    assert "ZeroDivisionError" in execute_line
+    assert execute_line.endswith("; asking the model to repair (1 of 2)")
+    gate_line = next(x for x in lines if x.startswith("node 3 finished rejected: "))
+    assert "rejected before running" in gate_line and "import" in gate_line
+    assert gate_line.endswith("; asking the model to repair (1 of 2)")
+    assert sum("rejected:" in x for x in lines) == 2
+    assert any(x.startswith("LLM: ") and "units rejected 2 (dry run 1, gate 1)" in x for x in lines)
+    record = result_of(out)
+    assert record["success"] is True
+    llm = record["llm"]
+    assert (llm["rejected_units"], llm["rejected_replies"], llm["repairs"]) == (2, 0, 1)
+    assert llm["rejected_by_cause"] == {"dry_run": 1, "gate": 1}
+    events = list(read_session(out / "session.jsonl"))
+    rejected = [e for e in events if e["event"] == "rejected"]
+    assert [(e["unit"], e["node"], e["kind"], e["cause"], e["repair"]) for e in rejected] == [
+        ("node2.execute", 2, "execute", "dry_run", 1),
+        ("node3.finished", 3, "finished", "gate", 1),
+    ]
+    (repair,) = [e["request"]["messages"][-1]["content"] for e in events
+                 if e["event"] == "llm" and e["stage"] == "repair_code"]  # fmt: skip
+    for e in rejected:  # the event carries the cause the repair prompt carries
+        assert e["text"] and e["text"] in repair and e["reason"] in execute_line + gate_line
+        assert e["stage"] == "code" and e["attempt"] == 0 and e["max_repairs"] == 2
+
+
+def test_a_dry_run_out_of_time_is_a_budget_rejection() -> None:
+    from lan2cb.bt import tree_from_data
+    from lan2cb.planner.codegen import CodeGenerator
+    from lan2cb.planner.dialogue import Dialogue, PlannerStats, Rejection, RepairFailed
+    from lan2cb.prompts import PromptBook
+    from lan2cb.sandbox.results import CallResult
+
+    class Slow:  # a sandbox whose dry runs run out of time (whatever its message says)
+        packs = ()
+
+        def load(self, *args: object, **kw: object) -> None:
+            pass
+
+        def unload(self, unit_id: str) -> None:
+            pass
+
+        def dry_run(self, unit_id: str, state: dict) -> CallResult:
+            return CallResult(unit_id, "error", error="Timeout", message="took too long")
+
+    unit = "```python\n# node 1 finished\ndef finished(state, memory):\n    return True\n```"
+    llm = ScriptedProvider.from_responses([("code", unit), ("repair_code", unit)])
+    seen: list[Rejection] = []
+    stats = PlannerStats()
+    dialogue = Dialogue(llm, PromptBook(), stats, max_repairs=1, on_reject=seen.append)
+    gen = CodeGenerator(dialogue, "mission", "world", Slow())  # type: ignore[arg-type]
+    gen.mission_written = True
+    tree = tree_from_data({"idx": 1, "node_type": "Action", "task_name": "wait",
+                           "action_type": "visit_points", "robot_ids": [0]})  # fmt: skip
+    with pytest.raises(RepairFailed):
+        gen.units_for(tree, [tree], {"time": 0.0})
+    assert [(r.unit, r.cause, r.repairing) for r in seen] == [
+        ("node1.finished", "budget", True), ("node1.execute", "missing", True),
+        ("node1.finished", "budget", False), ("node1.execute", "missing", False),
+    ]  # fmt: skip
+    assert stats.rejected_by_cause == {"budget": 2, "missing": 2} and stats.rejected_units == 4
+    assert "took too long" in seen[0].reason and "Timeout" in seen[0].text
+    assert seen[-1].to_data()["repair"] is None
 
 
 def test_a_server_that_keeps_failing_ends_the_run_cleanly(tmp_path: Path) -> None:
@@ -270,3 +380,14 @@ def test_code_that_keeps_failing_ends_the_run_with_its_cause(tmp_path: Path) -> 
     assert "node2.execute: running it on the current state failed: ZeroDivisionError: " in message
     assert "(line 3)" in message and "mission_finished: this unit is missing" in message
     assert "Traceback" not in message
+    # every rejection of every answer is an event; the last answer's say no repair is left
+    from lan2cb.planner.dialogue import rejection_line
+
+    rejected = [e for e in read_session(tmp_path / "run" / "session.jsonl")
+                if e["event"] == "rejected"]  # fmt: skip
+    assert [e["repair"] for e in rejected if e["unit"] == "node2.execute"] == [1, 2, None]
+    last = next(e for e in reversed(rejected) if e["unit"] == "node2.execute")
+    assert rejection_line(last).startswith("node 2 execute rejected: running it on the current")
+    assert rejection_line(last).endswith("(line 3); no repairs left")
+    llm = record["llm"]
+    assert llm["rejected_units"] == len(rejected) and llm["rejected_by_cause"]["dry_run"] == 3

@@ -1,14 +1,16 @@
 """The ``lan2cb`` command line: the Typer app, exit statuses, consoles and what the commands share.
 
-Exit status: 0 success, 1 ran but failed, 2 bad input (one clear line per problem, no traceback),
+Exit status: 0 success, 1 ran but failed (also when a unit fault decided the outcome), 2 bad input
+(one clear line per problem, no traceback),
 130 interrupted (SIGINT or SIGTERM: the run stops within a second or two and its folder is still
 written, result.json and report.html included).
 """
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from pathlib import Path
-from typing import TYPE_CHECKING, Annotated
+from typing import TYPE_CHECKING, Annotated, Any
 
 import typer
 from rich.console import Console
@@ -145,6 +147,16 @@ def _report(console: Console, record: dict, target: Path) -> None:
             f"{record['replans']}",
             markup=False,
         )
+        from ..runtime.outcome import fault_lines
+
+        for line in fault_lines(record.get("fault_list") or []):
+            console.print(f"  {line}", markup=False)
+        if record.get("fault_decided"):
+            console.print(
+                "a unit fault decided the outcome (a node failed, or mission_finished could no "
+                "longer fire): the run counts as failed",
+                markup=False,
+            )
     else:
         console.print(verdict, markup=False)
     llm = record.get("llm") or {}
@@ -155,7 +167,7 @@ def _report(console: Console, record: dict, target: Path) -> None:
         console.print(
             f"LLM: {llm['calls']} calls, {llm['input_tokens']} input + {llm['output_tokens']} output "
             f"tokens{' (estimated)' if llm.get('tokens_estimated') else ''}, {cost_text}{basis}; "
-            f"errors {llm['errors']}, repairs {llm['repairs']}",
+            f"errors {llm['errors']}, repairs {llm['repairs']}{_rejections(llm)}",
             markup=False,
         )
     if record.get("success") is not None:
@@ -166,6 +178,45 @@ def _report(console: Console, record: dict, target: Path) -> None:
     if record.get("gif_skipped"):
         console.print(f"replay.gif {record['gif_skipped']}", markup=False)
     console.print(f"run folder: {target}", markup=False)
+
+
+def _rejections(llm: dict) -> str:
+    """The LLM line's ", units rejected 3 (dry run 2, gate 1)" (empty when none was)."""
+    count = llm.get("rejected_units") or 0
+    if not count:
+        return ""
+    causes = llm.get("rejected_by_cause") or {}
+    detail = ", ".join(f"{k.replace('_', ' ')} {v}" for k, v in causes.items() if v)
+    return f", units rejected {count}" + (f" ({detail})" if detail else "")
+
+
+def live_lines(console: Console) -> Callable[[dict[str, Any]], None]:
+    """The session observer of ``lan2cb run``: one console line as it happens for every rejected
+    code unit or reply (``node 2 execute rejected: ...; asking the model to repair (1 of 2)``)
+    and every node a unit fault failed."""
+    from ..planner.dialogue import rejection_line
+
+    def show(event: dict[str, Any]) -> None:
+        kind = event.get("event")
+        if kind == "rejected":
+            console.print(rejection_line(event), markup=False)
+        elif kind == "node_failed":
+            reason = " ".join(str(event.get("reason", "")).split())
+            if len(reason) > 300:
+                reason = reason[:297].rstrip() + "..."
+            console.print(
+                f"node {event.get('node')} failed at {float(event.get('t', 0.0)):.2f} s: {reason}",
+                markup=False,
+            )
+
+    return show
+
+
+def run_ok(record: dict) -> bool:
+    """Whether a run's record is a success for the exit status: the oracle's verdict (or, with no
+    oracle, mission_finished), and no fault decided the outcome."""
+    ok = record["success"] if record.get("success") is not None else record["mission_finished"]
+    return bool(ok) and not record.get("fault_decided")
 
 
 LLM_TIMEOUT_HELP = (

@@ -37,6 +37,8 @@ from .common import (
     check_llm_timeout,
     check_packs,
     fail_bad_input,
+    live_lines,
+    run_ok,
 )
 
 
@@ -168,6 +170,7 @@ def run(
             raise Lan2cbError("--loopback is only for --fleet (DDS on this machine)")
         plant = _connect(fleet, meta, loopback, console, stop) if fleet is not None else None
         limit = max_time or meta.limits.max_time
+        live = live_lines(console)
         chosen = (
             rerun.pick_model(model, configured_model()) if rerun else model or configured_model()
         )
@@ -182,7 +185,7 @@ def run(
             runner = lambda tick: run_plan_folder(  # noqa: E731
                 root, target, seed=seed, gif=gif, max_time=max_time,
                 condition_every=condition_every, on_tick=tick, max_wall=wall, force=force,
-                stop=stop, plant=plant, packs=packs,
+                stop=stop, plant=plant, packs=packs, on_event=live,
             )  # fmt: skip
         else:
             if chosen is None:
@@ -216,7 +219,7 @@ def run(
             runner = lambda tick: run_mission(  # noqa: E731
                 meta, provider, target, options=options, oracle=oracle, seed=seed, gif=gif,
                 max_time=max_time, max_wall=wall, on_tick=tick, force=force, stop=stop,
-                source=root, plant=plant, packs=packs,
+                source=root, plant=plant, packs=packs, on_event=live,
             )  # fmt: skip
         try:
             with _progress(console) as progress:
@@ -233,8 +236,7 @@ def run(
     _report(console, record, target)
     if record.get("stop_reason") == "interrupted" or stop.requested:
         raise typer.Exit(EXIT_INTERRUPTED)
-    ok = record["success"] if record.get("success") is not None else record["mission_finished"]
-    raise typer.Exit(EXIT_OK if ok else EXIT_FAILED)
+    raise typer.Exit(EXIT_OK if run_ok(record) else EXIT_FAILED)
 
 
 _BASE_URL_NEEDS_MODEL = (

@@ -4,7 +4,9 @@ sandbox before it is deployed; a failure goes back to the LLM (gate message or t
 bounded number of repairs, and counts as an error. A reply cut off at the output limit is not used
 (one error, and a repair asking for a shorter reply); when the repairs are spent, the message keeps
 each failing unit's cause on one line (``node1.execute: running it on the current state failed:
-ZeroDivisionError: division by zero (line 3)``)."""
+ZeroDivisionError: division by zero (line 3)``). Every rejected unit (and a cut-off reply) is
+reported to the dialogue (:meth:`~.dialogue.Dialogue.reject`) with its cause: the gate, the dry run,
+a time budget of the dry run, or missing from the reply."""
 
 from __future__ import annotations
 
@@ -24,7 +26,16 @@ from ..runtime.plan import MISSION_UNIT, Unit, unit_id
 from ..sandbox import GateError, Sandbox
 from ..sandbox.dialect import allowed_python
 from ..world import World
-from .dialogue import CUT_OFF, Dialogue, RepairFailed, bounded_list, clip, is_truncated
+from .dialogue import (
+    CUT_OFF,
+    Dialogue,
+    Rejection,
+    RejectionCause,
+    RepairFailed,
+    bounded_list,
+    clip,
+    is_truncated,
+)
 
 _BLOCK = re.compile(r"```[ \t]*(?:python|py)?[ \t]*\r?\n(.*?)```", re.DOTALL | re.IGNORECASE)
 _HEADER = re.compile(
@@ -48,12 +59,18 @@ MAX_UNIT_CHARS = 6000
 """Longest repair text of one failing unit (its source and problem), characters."""
 
 
+BUDGET_ERRORS = frozenset({"Timeout", "budget"})
+"""Dry-run errors that mean a time budget ran out (the rejection's cause ``budget``)."""
+
+
 @dataclass(frozen=True)
 class Failure:
-    """Why a code unit was not accepted: the repair text, and its cause on one line."""
+    """Why a code unit was not accepted: the repair text, its cause on one line, and the kind of
+    cause (:data:`~.dialogue.REJECTION_CAUSES`)."""
 
     text: str
     cause: str
+    category: RejectionCause = "dry_run"
 
     def __bool__(self) -> bool:
         return bool(self.text)
@@ -161,7 +178,9 @@ class CodeGenerator:
         except GateError as exc:
             head = "the code was rejected before running"
             return Failure(
-                f"{head}:\n{exc}", _one_line(f"{head}: {'; '.join(str(exc).splitlines())}")
+                f"{head}:\n{exc}",
+                _one_line(f"{head}: {'; '.join(str(exc).splitlines())}"),
+                "gate",
             )
         result = self.sandbox.dry_run(unit.unit_id, state)
         if not result.ok:
@@ -169,7 +188,10 @@ class CodeGenerator:
             head = "running it on the current state failed"
             error = f"{result.error}: {result.message}" if result.error else result.message
             where = f" (line {result.line})" if result.line else ""
-            return Failure(f"{head}:\n{result.describe()}", _one_line(f"{head}: {error}{where}"))
+            category: RejectionCause = "budget" if result.error in BUDGET_ERRORS else "dry_run"
+            return Failure(
+                f"{head}:\n{result.describe()}", _one_line(f"{head}: {error}{where}"), category
+            )
         return Failure("", "")
 
     # -- the mission unit ---------------------------------------------------------------------
@@ -243,6 +265,7 @@ class CodeGenerator:
         meta: dict[str, Any] | None = None,
     ) -> dict[str, Unit]:
         robots = {unit_id(n, k): r for n, k, r in wanted}  # type: ignore[arg-type]
+        places = {unit_id(n, k): (n, k) for n, k, _ in wanted}  # type: ignore[arg-type]
         good: dict[str, Unit] = {}
         bad: dict[str, tuple[str, Failure]] = {}
         history = self.dialogue.messages(system, user)
@@ -274,9 +297,24 @@ class CodeGenerator:
                 if uid not in good and (cut or uid not in bad):
                     why = CUT_OFF if cut else "this unit is missing from the reply"
                     source = bad[uid][0] if uid in bad else ""
-                    bad[uid] = (source, Failure(why, why))
+                    bad[uid] = (source, Failure(why, why, "cut_off" if cut else "missing"))
             if not bad:
                 return good
+            most = self.dialogue.max_repairs
+            if cut:  # one bad answer, whatever it held
+                self.dialogue.reject(
+                    Rejection(
+                        stage, None, None, "reply", "cut_off", CUT_OFF, CUT_OFF, attempt, most
+                    )
+                )
+            else:
+                for uid, (_, f) in bad.items():
+                    node, kind = places[uid]
+                    self.dialogue.reject(
+                        Rejection(
+                            stage, uid, node, kind, f.category, f.cause, f.text, attempt, most
+                        )
+                    )
             # a cut-off reply is one bad answer; otherwise each failing unit counts
             self.dialogue.stats.errors += 1 if cut else len(bad)
             if attempt == self.dialogue.max_repairs:

@@ -92,7 +92,10 @@ def _setup(mission: Mission, provider: Provider, options: PipelineOptions, meter
             on_exchange=lambda q, r: log.write(LLM_EVENT, **exchange_record(q, r)),
             on_error=lambda q, e: log.write("llm_error", stage=q.stage, message=str(e)),
         )
-        dialogue = Dialogue(llm, PromptBook(), stats, options.max_repairs)
+        dialogue = Dialogue(
+            llm, PromptBook(), stats, options.max_repairs,
+            on_reject=lambda r: log.write("rejected", **r.to_data()),
+        )  # fmt: skip
         analyst = MissionAnalyst(dialogue, mission, template=options.template)
         try:
             analysis = analyst.analyse()
@@ -125,7 +128,10 @@ def llm_summary(provider: Provider, meter: UsageMeter, stats: PlannerStats) -> d
 
     ``cost_usd`` is the meter's total, the sum of ``by_stage``'s costs, at the prices the budget
     used; reference responses are priced as :data:`~lan2cb.llm.usage.REFERENCE_MODEL` (by
-    :class:`~lan2cb.llm.MeteredProvider`), which ``cost_basis`` says.
+    :class:`~lan2cb.llm.MeteredProvider`), which ``cost_basis`` says. ``rejected_units`` counts
+    the code units the gate, a dry run or a time budget rejected (and those missing from a
+    reply), ``rejected_by_cause`` the same by cause, ``rejected_replies`` the whole replies
+    rejected (invalid or cut off).
     """
     s = meter.summary()
     summary: dict[str, Any] = {
@@ -136,6 +142,9 @@ def llm_summary(provider: Provider, meter: UsageMeter, stats: PlannerStats) -> d
         "cost_usd": s["cost_usd"],
         "errors": stats.errors + s.get("errors", 0),
         "repairs": stats.repairs,
+        "rejected_units": stats.rejected_units,
+        "rejected_by_cause": dict(stats.rejected_by_cause),
+        "rejected_replies": stats.rejected_replies,
         "tokens_estimated": s["estimated"],
         "by_stage": s["by_stage"],
     }
@@ -164,13 +173,14 @@ def run_mission(
     source: Path | None = None,
     plant: Plant | None = None,
     packs: Sequence[str] = (),
+    on_event: Callable[[dict[str, Any]], None] | None = None,
 ) -> tuple[RunOutcome | None, dict[str, Any]]:
     """Run ``mission`` with the LLM pipeline into the run folder ``out`` (``max_wall``: the
     executive's wall-clock limit, seconds; ``force``: replace an earlier run in ``out``;
     ``stop``: the stop request SIGINT/SIGTERM go to, default one of its own; ``source``: the
     mission's folder, recorded for running it again; ``plant``: a ROS 2 fleet to drive instead
-    of the simulator; ``packs``: behavior packs added to the mission's own; see
-    :func:`..runtime.runfolder.execute`)."""
+    of the simulator; ``packs``: behavior packs added to the mission's own; ``on_event``: sees
+    every session event as written; see :func:`..runtime.runfolder.execute`)."""
     opts = options or PipelineOptions()
     if plant is not None:  # plan for the positions the fleet measured
         mission = mission.model_copy(update={"world": plant.world})
@@ -193,7 +203,7 @@ def run_mission(
             mission, _setup(mission, provider, opts, meter, stats, seed, assumptions, active),
             out, seed=seed, gif=gif, max_time=max_time, max_wall=max_wall, on_tick=on_tick,
             config=config, finalize=finalize, force=force, stop=active, source=source, plant=plant,
-            packs=packs,
+            packs=packs, on_event=on_event,
         )  # fmt: skip
 
 

@@ -102,6 +102,7 @@ def execute(
     source: Path | None = None,
     plant: Plant | None = None,
     packs: Sequence[str] = (),
+    on_event: Callable[[dict[str, Any]], None] | None = None,
 ) -> tuple[RunOutcome | None, dict[str, Any]]:
     """Run a mission into the run folder ``out``; returns the outcome (None if setup failed) and
     the result record.
@@ -118,6 +119,8 @@ def execute(
     positions) replaces the mission's, and its ``description`` is recorded in the config.
     ``packs``: behavior packs (``--pack``) added to the mission's own; every pack the run uses
     (those, the mission's and the installed ones) is recorded in the config and ``result.json``.
+    ``on_event``: sees every session event as it is written (:class:`.session.SessionLog`'s
+    observer; the command line prints rejected units and failed nodes from it).
 
     Raises:
         PackError: a pack cannot be loaded (nothing is written).
@@ -136,7 +139,7 @@ def execute(
         return _execute(mission, setup, RunFiles(out), active, seed=seed, gif=gif,
                         condition_every=condition_every, max_time=max_time, max_wall=max_wall,
                         on_tick=on_tick, config=config, finalize=finalize, plant=plant,
-                        packs=loaded)  # fmt: skip
+                        packs=loaded, on_event=on_event)  # fmt: skip
 
 
 def with_packs(mission: Mission, packs: Sequence[str]) -> Mission:
@@ -162,11 +165,12 @@ def _execute(
     finalize: Callable[[RunOutcome | None, dict[str, Any]], None] | None,
     plant: Plant | None = None,
     packs: Sequence[Pack] = (),
+    on_event: Callable[[dict[str, Any]], None] | None = None,
 ) -> tuple[RunOutcome | None, dict[str, Any]]:
     """:func:`execute` in a claimed folder."""
     outcome: RunOutcome | None = None
     traj: Trajectory | None = None
-    with SessionLog(files.session) as log:
+    with SessionLog(files.session, observer=on_event) as log:
         files.mission.write_text(
             yaml.safe_dump(mission_to_data(mission), sort_keys=False), encoding="utf-8"
         )

@@ -10,7 +10,7 @@ from __future__ import annotations
 import json
 import math
 import time
-from collections.abc import Iterable, Iterator
+from collections.abc import Callable, Iterable, Iterator
 from pathlib import Path
 from typing import Any, TextIO
 
@@ -36,20 +36,29 @@ class SessionLog:
 
     Every event has ``event`` (its kind), ``seq`` (its number), ``wall`` (Unix time) and, when given,
     ``tick`` and ``t`` (simulated seconds), plus its own fields. Secrets are redacted from every
-    string (and key) of every event.
+    string (and key) of every event. An ``observer`` sees each event as written (redacted), after
+    it is flushed: how a command line shows events as they happen without the library printing.
 
     Example:
         with SessionLog(run / "session.jsonl") as log:
             log.write("finish", tick=40, t=2.0, node=3)
     """
 
-    def __init__(self, path: str | Path, *, secrets: Iterable[str] | None = None) -> None:
+    def __init__(
+        self,
+        path: str | Path,
+        *,
+        secrets: Iterable[str] | None = None,
+        observer: Callable[[dict[str, Any]], None] | None = None,
+    ) -> None:
         """Open (append to) the log at ``path``.
 
         Args:
             path: the ``session.jsonl`` file (its folder is created).
             secrets: the secret values to redact; the environment's
                 (:func:`~lan2cb.llm.redact.known_secrets`, read once, now) when None.
+            observer: called with every event written (the redacted record, as in the file);
+                it must not raise.
 
         Example:
             log = SessionLog(tmp / "session.jsonl", secrets=["my-s3cret-value"])
@@ -62,6 +71,7 @@ class SessionLog:
         self._needles = tuple(json.dumps(s)[1:-1] for s in self._secrets)
         self._file: TextIO | None = self.path.open("a", encoding="utf-8")
         self._seq = 0
+        self.observer = observer
 
     def write(self, event: str, **fields: Any) -> None:
         """Append one event, its secrets redacted, and flush it to the OS.
@@ -82,10 +92,13 @@ class SessionLog:
         record.update(_jsonable(fields))
         line = json.dumps(record, separators=(",", ":"))
         if may_hold_secret(line, self._needles, json_text=True):
-            line = json.dumps(redact_data(record, self._secrets), separators=(",", ":"))
+            record = redact_data(record, self._secrets)
+            line = json.dumps(record, separators=(",", ":"))
         self._file.write(line + "\n")
         self._file.flush()
         self._seq += 1
+        if self.observer is not None:
+            self.observer(record)
 
     def close(self) -> None:
         """Close the file (writing afterwards raises ValueError); closing twice is fine."""
