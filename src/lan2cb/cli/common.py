@@ -1,9 +1,9 @@
 """The ``lan2cb`` command line: the Typer app, exit statuses, consoles and what the commands share.
 
-Exit status: 0 success, 1 ran but failed (also when a unit fault decided the outcome), 2 bad input
-(one clear line per problem, no traceback),
-130 interrupted (SIGINT or SIGTERM: the run stops within a second or two and its folder is still
-written, result.json and report.html included).
+Exit status: 0 success, 1 ran but failed (also when a unit fault decided the outcome: a node failed
+because its unit faulted, or the mission-finish unit faulted), 2 bad input (one clear line per
+problem, no traceback), 130 interrupted (SIGINT or SIGTERM: the run stops within a second or two
+and its folder is still written, result.json and report.html included).
 """
 
 from __future__ import annotations
