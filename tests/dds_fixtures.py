@@ -2,12 +2,24 @@
 
 from __future__ import annotations
 
+import os
 import random
 import socket
 
 import pytest
 
-_DOMAINS = iter(random.sample(range(1, 201), 200))
+
+def _domains() -> list[int]:
+    """Domains 1-200 in a random order; under pytest-xdist, only this worker's share of them
+    (worker k of n takes the ids equal to k modulo n), so parallel workers never meet."""
+    worker = os.environ.get("PYTEST_XDIST_WORKER", "gw0").removeprefix("gw")
+    count = int(os.environ.get("PYTEST_XDIST_WORKER_COUNT", "1"))
+    index = int(worker) if worker.isdigit() else 0
+    mine = [d for d in range(1, 201) if d % count == index % count]
+    return random.sample(mine, len(mine))
+
+
+_DOMAINS = iter(_domains())
 
 
 def loopback_udp_works() -> bool:
@@ -30,5 +42,5 @@ def need_loopback_dds() -> None:
 
 
 def fresh_domain() -> int:
-    """A DDS domain id no other test of this session used (1-200)."""
+    """A DDS domain id no other test of this session (or xdist worker) used (1-200)."""
     return next(_DOMAINS)

@@ -25,6 +25,7 @@ def idle_run(mission_id: str, seconds: float = 10.0) -> Run:
     return Run(mission, sim.trajectory, events=[], tree=None)
 
 
+@pytest.mark.xdist_group("reference_runs")  # one worker makes each reference run once
 @pytest.mark.parametrize("mission", MISSIONS)
 def test_oracle_accepts_the_reference_run(mission: str, reference_run) -> None:  # type: ignore[no-untyped-def]
     verdict = judge_run(DATASET / mission / "oracle.py", load_run(reference_run(mission)))
@@ -38,6 +39,7 @@ def test_oracle_rejects_an_idle_run(mission: str) -> None:
     assert verdict.reason
 
 
+@pytest.mark.xdist_group("reference_runs")  # one worker makes each reference run once
 @pytest.mark.parametrize("mission", MISSIONS)
 def test_oracle_rejects_the_run_of_another_mission(mission: str, reference_run) -> None:  # type: ignore[no-untyped-def]
     other = MISSIONS[(MISSIONS.index(mission) + 1) % len(MISSIONS)]

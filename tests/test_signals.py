@@ -92,14 +92,27 @@ def wait_for(
     assert proc.poll() is None, "lan2cb ended before the signal"
 
 
+LAST_NODE = 4
+"""The endless runs' last action (A01's enclosure, which never finishes): its code is asked for
+once nodes 2 and 3 are done, so the run only simulates, asking for nothing, once it started."""
+
+
 def simulating(out: Path) -> Callable[[], bool]:
-    """True once the session log shows the first actions started (the ticks begin right after;
-    :func:`wait_for` waits a little more)."""
+    """True once the session log shows the last action started: from then on the run only
+    simulates (the ticks go on; :func:`wait_for` waits a little more), however slow the machine
+    (a fixed wait after the first actions started could still fall in node 4's code request)."""
     log = out / "session.jsonl"
 
     def check() -> bool:
-        text = log.read_text(encoding="utf-8") if log.is_file() else ""
-        return '"run_start"' in text and '"start"' in text.split('"run_start"', 1)[1]
+        lines = log.read_text(encoding="utf-8").splitlines() if log.is_file() else []
+        for line in lines:
+            try:
+                event = json.loads(line)
+            except ValueError:  # the line being written
+                continue
+            if event["event"] == "start" and event.get("node") == LAST_NODE:
+                return True
+        return False
 
     return check
 
