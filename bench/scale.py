@@ -37,9 +37,9 @@ from lan2cb.bt import tree_from_data
 from lan2cb.mission import Mission
 from lan2cb.runtime.executive import Executive
 from lan2cb.runtime.plan import Plan, Unit
-from lan2cb.runtime.runfolder import CALL_BUDGET_S
 from lan2cb.runtime.session import SessionLog
 from lan2cb.sandbox import Sandbox
+from lan2cb.sandbox.limits import RunLimits
 from lan2cb.world import World, world_from_data
 
 SPACING = 2.0
@@ -170,7 +170,7 @@ def build(n: int, log: SessionLog, per_robot: bool) -> Executive:
     if per_robot:  # thousands of command objects per call take more than the default budgets
         sandbox = Sandbox(world, call_budget_s=2.0, tick_budget_s=4.0, tick_deadline_s=10.0)
     else:  # the budget of one call in real runs (the first call computes 10,000 ring slots)
-        sandbox = Sandbox(world, call_budget_s=CALL_BUDGET_S)
+        sandbox = Sandbox(world, **RunLimits.for_team(len(world.robots)).sandbox_options())
     return Executive(mission, ring_plan(world, per_robot), log, sandbox=sandbox)
 
 

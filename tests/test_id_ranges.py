@@ -25,6 +25,7 @@ from lan2cb.planner.codegen import CodeGenerator, has_ranges, node_brief
 from lan2cb.planner.dialogue import Dialogue, PlannerStats
 from lan2cb.planner.faithful import FaithfulBookkeeper, accept_ready
 from lan2cb.prompts import PromptBook
+from lan2cb.sandbox.limits import RunLimits
 from lan2cb.sandbox.results import CallResult
 from lan2cb.world import World, world_from_data
 
@@ -402,6 +403,7 @@ class FakeSandbox:
     """Every unit loads and dry-runs fine."""
 
     packs = ()
+    limits = RunLimits()
 
     def load(self, unit_id: str, kind: str, source: str, robot_ids: Any, **_kw: Any) -> None:
         self.robots = robot_ids

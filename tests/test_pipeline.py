@@ -18,6 +18,7 @@ from lan2cb.llm.scripted import load_script
 from lan2cb.mission import load_mission
 from lan2cb.planner.pipeline import run_mission
 from lan2cb.runtime.session import read_session
+from lan2cb.sandbox.limits import RunLimits
 
 DATASET = Path(__file__).resolve().parent.parent / "data" / "missions"
 MISSIONS = sorted(p.name for p in DATASET.iterdir() if (p / "mission.yaml").is_file())
@@ -256,6 +257,7 @@ def test_a_dry_run_out_of_time_is_a_budget_rejection() -> None:
 
     class Slow:  # a sandbox whose dry runs run out of time (whatever its message says)
         packs = ()
+        limits = RunLimits()
 
         def load(self, *args: object, **kw: object) -> None:
             pass

@@ -39,6 +39,7 @@ from lan2cb.planner.dialogue import (
 from lan2cb.planner.faithful import FaithfulBookkeeper, accept_ready, accept_statuses
 from lan2cb.planner.replies import DependencyReply, reply_json_schemas
 from lan2cb.prompts import PromptBook
+from lan2cb.sandbox.limits import RunLimits
 from lan2cb.sandbox.results import CallResult
 
 DATASET = Path(__file__).resolve().parent.parent / "data" / "missions"
@@ -463,6 +464,7 @@ class FakeSandbox:
     """Gate and dry run stand-ins: a unit fails its dry run when its source divides by zero."""
 
     packs = ()  # no behavior packs: the knowledge base is the built-in library's
+    limits = RunLimits()
 
     def __init__(self) -> None:
         self.loaded: set[str] = set()

@@ -201,3 +201,22 @@ def test_a_hang_in_c_is_killed_at_the_cpu_deadline_on_a_busy_machine(world: Worl
         assert out["healthy"].ok and box.restarts == 1
         assert elapsed < SLACK * WALL_BACKSTOP * box.batch_deadline_s
         assert box.tick(STATE, ["healthy"])["healthy"].ok
+
+
+def test_run_limits_grow_with_the_team_and_reach_the_code_prompt(world: World) -> None:
+    """A run's setup budget and memory grow with the team; the code prompt states the numbers of
+    the sandbox it was made for."""
+    from lan2cb.planner.codegen import CodeGenerator
+    from lan2cb.planner.dialogue import Dialogue, PlannerStats
+    from lan2cb.prompts import PromptBook
+    from lan2cb.sandbox.limits import RunLimits
+
+    small, large = RunLimits.for_team(6), RunLimits.for_team(10_000)
+    assert (small.setup_budget_s, small.call_budget_s, small.memory_limit_mb) == (2.0, 0.25, 1024)
+    assert large.setup_budget_s == 60.0 and large.memory_limit_mb == 1024 + 1526
+    assert large.call_budget_s == small.call_budget_s  # later calls keep the per-step budget
+    with Sandbox(world, **RunLimits.for_team(3).sandbox_options()) as box:
+        assert box.limits == RunLimits.for_team(3)
+        gen = CodeGenerator(Dialogue(None, PromptBook(), PlannerStats()), "m", "w", box)  # type: ignore[arg-type]
+    assert "up to 2 s for setup" in gen.system and "every later call 0.25 s" in gen.system
+    assert "0.5 s together" in gen.system

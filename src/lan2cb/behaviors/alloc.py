@@ -25,6 +25,9 @@ _TIE_BREAK = 1e-7
 enough to beat rounding when robots are at least ~1/10,000 of the spread apart, small enough to
 keep the sum of distances minimal up to a relative 1e-7."""
 
+_ROWS = 512
+"""Rows of the cost matrix transformed at a time (bounds the temporary memory)."""
+
 __all__ = ["Assignment", "by_id", "capt", "crossings", "min_conflict"]
 
 
@@ -155,10 +158,12 @@ def min_conflict(starts: Sequence[Sequence[float]], goals: Sequence[Sequence[flo
     longest = float(cost.max()) if cost.size else 0.0
     if longest > 0.0:
         # Lexicographic objective: sum of distances first, then sum of squared distances.
-        # Computed in place: cost = d + (TIE_BREAK / d_max) * d^2.
-        tie = np.square(cost)
-        tie *= _TIE_BREAK / longest
-        cost += tie
+        # Computed in place, a block of rows at a time (one matrix in memory, not two: 800 MB
+        # for 10,000 robots): cost = d + (TIE_BREAK / d_max) * d^2.
+        weight = _TIE_BREAK / longest
+        for start in range(0, len(cost), _ROWS):
+            rows = cost[start : start + _ROWS]
+            rows += weight * np.square(rows)
     return _solve(cost)
 
 

@@ -154,7 +154,8 @@ class CodeGenerator:
         self.mission_written = False
         # the stable part of every code prompt, byte-identical across the calls of a run (servers
         # with prefix caching reuse it): contract, allowed Python, state reference, library
-        common = {"state_reference": state_reference(), "allowed_python": allowed_python()}
+        common = {"state_reference": state_reference(), "allowed_python": allowed_python(),
+                  "time_limits": sandbox.limits.contract()}  # fmt: skip
         self.system = dialogue.prompts.render(
             "code_system",
             knowledge_base=knowledge_base_compact(

@@ -29,6 +29,7 @@ from ..bt import Node, tree_from_data
 from ..errors import Interrupted, Lan2cbError, Problem, ValidationError
 from ..mission import Mission, load_mission, mission_path
 from ..sandbox import Sandbox
+from ..sandbox.limits import RunLimits
 from ..sim import Trajectory
 from ..viz.animation import StatusFrame, save_gif
 from .executive import Executive, Replanner, RunOutcome, UnitSource, timeline_frame
@@ -42,10 +43,6 @@ from .stopping import StopRequest, stop_on_signals
 
 __all__ = ["EMPTY_LLM", "RunFiles", "Setup", "SetupFailed", "execute", "failed_record",
            "mission_to_data", "render", "result_record", "run_plan_folder"]  # fmt: skip
-
-CALL_BUDGET_S = 0.25
-"""Soft time budget of one unit call in runs, seconds: a guard against runaway code, generous enough
-that a first call planning many paths on a loaded machine is not mistaken for one."""
 
 
 class FixtureReplanner:
@@ -176,7 +173,8 @@ def _execute(
         )
         log.write("config", seed=seed, condition_every=condition_every, max_time=max_time,
                   max_wall=max_wall, **config)  # fmt: skip
-        with Sandbox(mission.world, call_budget_s=CALL_BUDGET_S, packs=packs) as sandbox:
+        limits = RunLimits.for_team(len(mission.world.robots))
+        with Sandbox(mission.world, packs=packs, **limits.sandbox_options()) as sandbox:
             reason = message = ""
             try:
                 stop.check("before planning")

@@ -47,6 +47,7 @@ from typing import Any
 from ..behaviors.packs import Pack, pack_specs
 from ..world import World, world_to_data
 from .gate import PARAMETERS, GateError, GateProblem, check_unit
+from .limits import RunLimits
 from .process import SandboxError, WorkerProcess, WorkerStalled
 from .protocol import WALL_BACKSTOP, encode
 from .results import (
@@ -183,6 +184,12 @@ class Sandbox:
 
     def __exit__(self, *exc: object) -> None:
         self.close()
+
+    @property
+    def limits(self) -> RunLimits:
+        """This sandbox's time and memory limits (what the code prompt states)."""
+        return RunLimits(self.call_budget_s, self.setup_budget_s, self.tick_budget_s,
+                         self.tick_deadline_s, self.memory_limit_mb)  # fmt: skip
 
     @property
     def pid(self) -> int | None:
