@@ -658,8 +658,14 @@ def test_a_run_with_a_hostile_unit_goes_on_and_writes_its_result_and_report(tmp_
     plan.add(Unit("node4.trigger", "trigger",
                   "def trigger(state, memory):\n    memory['n'] = 10 ** 5000\n    return False\n", 4))  # fmt: skip
     outcome, record = execute(mission, plan, tmp_path / "run", gif=False)
-    assert outcome is not None and record["mission_finished"] is True
-    faults = [e for e in read_session(tmp_path / "run" / "session.jsonl") if e["event"] == "fault"]
+    # the two nodes whose units faulted fail (never succeed); the others run to the end
+    assert outcome is not None and outcome.stop_reason == "tree_done"
+    assert record["fault_decided"] is True and record["mission_finished"] is False
+    events = list(read_session(tmp_path / "run" / "session.jsonl"))
+    faults = [e for e in events if e["event"] == "fault"]
     assert {f["unit"] for f in faults} == {"node3.trigger", "node4.trigger"}
-    assert json.loads((tmp_path / "run" / "result.json").read_text())["faults"] == 2
+    assert {e["node"] for e in events if e["event"] == "node_failed"} == {3, 4}
+    assert {e["node"] for e in events if e["event"] == "finish"} == {2}
+    result = json.loads((tmp_path / "run" / "result.json").read_text())
+    assert result["faults"] == 2 and result["final_statuses"]["3"] == "Failure"
     assert (tmp_path / "run" / "report.html").is_file()
