@@ -172,6 +172,22 @@ def test_an_interrupted_bench_run_is_not_done(tmp_path: Path) -> None:
     assert is_done(job)
 
 
+def test_a_bench_run_whose_fault_decided_the_outcome_is_a_failure(tmp_path: Path) -> None:
+    """As for lan2cb run's exit status: the oracle's success does not count when a unit's fault
+    decided the outcome (a node failed because its unit faulted)."""
+    from lan2cb.bench.runner import Config, plan_jobs, summary
+
+    [job] = plan_jobs([MISSIONS / "A02_charging_pads_return"], [Config(None, True)], 1, tmp_path)
+    job.out.mkdir(parents=True)
+    record = {"stop_reason": "mission_finished", "success": True, "verdict": "all pads visited"}
+    (job.out / "result.json").write_text(json.dumps(record))
+    assert summary(job)["success"] is True
+    (job.out / "result.json").write_text(json.dumps({**record, "fault_decided": True}))
+    row = summary(job)
+    assert row["success"] is False
+    assert row["verdict"] == "a unit's fault decided the outcome (all pads visited)"
+
+
 def test_run_refuses_a_bad_time_limit_or_condition_period(tmp_path: Path) -> None:
     mission = str(MISSIONS / "A02_charging_pads_return")
     cases = (

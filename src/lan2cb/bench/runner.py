@@ -142,6 +142,9 @@ def summary(job: Job) -> dict[str, Any]:
     record = json.loads((job.out / "result.json").read_text(encoding="utf-8"))
     mission = load_mission(job.mission)
     llm = record.get("llm") or {}
+    verdict = record.get("verdict") or record.get("message") or record.get("stop_reason", "")
+    if record.get("fault_decided"):  # as for lan2cb run's exit status: a fault is never a success
+        verdict = f"a unit's fault decided the outcome ({verdict})"
     return {
         "mission": mission.id,
         "category": mission.category or "?",
@@ -150,8 +153,8 @@ def summary(job: Job) -> dict[str, Any]:
         "template": job.config.template,
         "faithful": job.config.faithful,
         "run": job.run,
-        "success": bool(record.get("success")),
-        "verdict": record.get("verdict") or record.get("message") or record.get("stop_reason", ""),
+        "success": bool(record.get("success")) and not record.get("fault_decided"),
+        "verdict": verdict,
         "stop_reason": record.get("stop_reason"),
         "input_tokens": llm.get("input_tokens", 0),
         "output_tokens": llm.get("output_tokens", 0),
