@@ -218,5 +218,5 @@ def test_run_limits_grow_with_the_team_and_reach_the_code_prompt(world: World) -
     with Sandbox(world, **RunLimits.for_team(3).sandbox_options()) as box:
         assert box.limits == RunLimits.for_team(3)
         gen = CodeGenerator(Dialogue(None, PromptBook(), PlannerStats()), "m", "w", box)  # type: ignore[arg-type]
-    assert "up to 2 s for setup" in gen.system and "every later call 0.25 s" in gen.system
-    assert "0.5 s together" in gen.system
+    assert "first step) may take 2 s, for setup" in gen.system
+    assert "later calls 0.25 s, all units of a step 0.5 s" in gen.system

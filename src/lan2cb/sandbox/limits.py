@@ -79,11 +79,10 @@ class RunLimits:
     def contract(self) -> str:
         """One bullet for the code prompt: what a unit may use, in the run's numbers."""
         text = (
-            f"- Time (CPU time): a unit's first call (its trial run when the code is checked, and "
-            f"its first step) may use up to {self.setup_budget_s:g} s for setup done once (an "
-            f"allocation over the whole team, paths: keep the result in memory); every later call "
-            f"{self.call_budget_s:g} s, all units of one step {self.tick_budget_s:g} s together. "
-            f"A first call over its budget comes back to you for repair; a later one disables the "
-            f"unit and fails its node."
+            f"- CPU time: a unit's first call (its trial run, its first step) may take "
+            f"{self.setup_budget_s:g} s, for setup done once (allocations, paths: keep them in "
+            f"memory); later calls {self.call_budget_s:g} s, all units of a step "
+            f"{self.tick_budget_s:g} s. A first call over it comes back to you to repair; a later "
+            f"one fails its node."
         )
         return textwrap.fill(text, width=100, subsequent_indent="  ")
