@@ -138,6 +138,8 @@ class CpuClock:
         """Seconds of CPU time so far (monotonic; the host's clock where /proc is unreadable)."""
         if self.kind == "wall":
             return time.monotonic()
+        if self.fd < 0:  # closed with its worker
+            return self.last
         try:
             value = self._parse(os.pread(self.fd, 1024, 0))
         except OSError:  # the process is gone (ESRCH) or the descriptor was closed
@@ -148,10 +150,10 @@ class CpuClock:
 
     def close(self) -> None:
         if self.fd >= 0:
+            self.last = self.read()
             with contextlib.suppress(OSError):
                 os.close(self.fd)
             self.fd = -1
-        self.kind = "wall"
 
 
 _CLOCK_TICKS = float(os.sysconf("SC_CLK_TCK")) if hasattr(os, "sysconf") else 100.0
