@@ -243,13 +243,24 @@ def test_dataset_mission_on_the_fleet_matches_the_simulator(domain: int, tmp_pat
     assert local.exit_code == 0, local.output
     a = Trajectory.load(tmp_path / "fleet_run" / "trajectory.npz")
     b = Trajectory.load(tmp_path / "sim_run" / "trajectory.npz")
-    n = min(len(a), len(b))
     # real time on both sides: a loaded machine delays some commands by a tick or more (on a quiet
-    # one the trajectories are identical), so the bounds leave room for that
-    deviation = np.linalg.norm(a.robots[:n] - b.robots[:n], axis=2)
-    about = f"frames {len(a)} vs {len(b)}, median {np.median(deviation):.3f} m, max {deviation.max():.3f} m"
-    assert n > 100 and abs(len(a) - len(b)) <= 60, about
-    assert float(np.median(deviation)) < 0.1 and float(deviation.max()) < 1.0, about
+    # one the trajectories are identical), which shifts the fleet's frames in time. So the paths
+    # are compared where they go, not when: every fleet position lies near the simulated path of
+    # its robot, and both runs end in the same places.
+    ends = np.linalg.norm(a.robots[-1] - b.robots[-1], axis=1)
+    path = max(
+        float(
+            np.min(
+                np.linalg.norm(a.robots[:, r, None] - b.robots[None, :, r], axis=2), axis=1
+            ).max()
+        )
+        for r in range(a.robots.shape[1])
+    )
+    about = (
+        f"frames {len(a)} vs {len(b)}, off the simulated path {path:.3f} m, ends {ends.max():.3f} m"
+    )
+    assert len(a) > 100 and len(b) > 100, about
+    assert path < 0.25 and float(ends.max()) < 0.1, about
     # the run folder works as for simulated runs: report and validate
     assert (tmp_path / "fleet_run" / "report.html").is_file()
     checked = runner.invoke(app, ["validate", str(tmp_path / "fleet_run")])

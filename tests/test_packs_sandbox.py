@@ -148,7 +148,7 @@ def leak_globals():
 
 
 def slow():
-    time.sleep(3)
+    time.sleep(30)
     return 1
 
 
@@ -354,9 +354,11 @@ def test_units_cannot_reach_the_pack_module(sb: Sandbox) -> None:
 
 
 def test_a_slow_pack_member_is_cut_by_the_call_budget(sb: Sandbox) -> None:
+    """A member that waits uses no CPU time: the call's wall-clock backstop (10 x its 0.3 s CPU
+    budget) stops it, softly (the worker lives on)."""
     pid = sb.pid
     result, _ = run(sb, "out = lib.patterns.slow()")
-    assert result.error == "Timeout" and "time budget" in result.message, result
+    assert result.error == "Timeout" and "wall-clock time" in result.message, result
     assert sb.pid == pid and run(sb, "out = lib.figures.star(1)")[1] == [[0.0, 0.0]]
 
 

@@ -58,6 +58,8 @@ def test_run_folder_contents(herd_run: Path) -> None:
         "cost_usd",
         "errors",
         "repairs",
+        "rejected_units",
+        "rejected_replies",
     }
     # the final plan only: node 1 was replaced by the replan, its units are superseded
     units = sorted(p.name for p in (herd_run / "plan").glob("*.py"))
