@@ -313,7 +313,8 @@ def test_writing_the_progress_board_does_not_extend_the_deadline(world: World) -
         # the deadline's wall-clock backstop (10 x 0.55 s: the attack sleeps) plus one worker
         # start (x SLACK), not the attack's endless loop
         assert elapsed < contained_within(box, waiting=True), elapsed
-        assert box.unit_times()["board"] >= 0.5
+        # charged the CPU time the worker used while it slept (little), not the wall time
+        assert 0.0 < box.unit_times()["board"] < elapsed
         _healthy_ok(box.tick(STATE, ["healthy"])["healthy"])
 
 
