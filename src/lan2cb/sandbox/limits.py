@@ -82,7 +82,7 @@ class RunLimits:
             f"- CPU time: a unit's first call (its trial run, its first step) may take "
             f"{self.setup_budget_s:g} s, for setup done once (allocations, paths: keep them in "
             f"memory); later calls {self.call_budget_s:g} s, all units of a step "
-            f"{self.tick_budget_s:g} s. A first call over it comes back to you to repair; a later "
-            f"one fails its node."
+            f"{self.tick_budget_s:g} s. A trial run over its budget comes back to you to repair; "
+            f"any later overrun fails the unit's node."
         )
         return textwrap.fill(text, width=100, subsequent_indent="  ")
