@@ -235,9 +235,12 @@ def test_a_signal_while_the_gif_is_drawn_skips_it(tmp_path: Path) -> None:
     assert "Traceback" not in err and "Exception ignored" not in err
     record = json.loads((out / "result.json").read_text())
     assert record["stop_reason"] == "mission_finished" and record["success"] is True
-    assert record["gif_skipped"] == (
-        "skipped: interrupted by SIGINT (Ctrl-C) while drawing replay.gif; 'lan2cb render' draws it"
-    )
+    # the signal lands while the GIF is drawn or, on a busy machine, just before it starts (after
+    # result.json): either way the GIF is skipped and the reason says how to draw it
+    assert record["gif_skipped"] in (
+        "skipped: interrupted by SIGINT (Ctrl-C) while drawing replay.gif; 'lan2cb render' draws it",
+        "skipped: interrupted by SIGINT (Ctrl-C); 'lan2cb render' draws it",
+    ), record["gif_skipped"]
     assert sorted(p.name for p in out.iterdir()) == [
         "mission.yaml", "plan", "report.html", "result.json", "session.jsonl", "trajectory.npz",
     ]  # fmt: skip
