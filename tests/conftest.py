@@ -244,3 +244,12 @@ def reference_run(tmp_path_factory: pytest.TempPathFactory):  # type: ignore[no-
         return cache[mission]
 
     return get
+
+
+def alive(pid: int) -> bool:
+    """True while process ``pid`` runs (not gone, not a zombie)."""
+    try:
+        state = Path(f"/proc/{pid}/stat").read_text().rsplit(")", 1)[1].split()[0]
+    except OSError:
+        return False
+    return state not in ("Z", "X")

@@ -18,6 +18,7 @@ from collections.abc import Callable
 from pathlib import Path
 
 import pytest
+from tests.conftest import alive
 
 from lan2cb.errors import Interrupted
 from lan2cb.runtime.stopping import FORCE_AFTER, StopRequest, StopSignal, stop_on_signals
@@ -132,14 +133,6 @@ def workers_of(pid: int) -> list[int]:
         if ppid == pid and b"lan2cb.sandbox.worker" in cmdline:
             found.append(int(entry.name))
     return found
-
-
-def alive(pid: int) -> bool:
-    try:
-        state = Path(f"/proc/{pid}/stat").read_text().rsplit(")", 1)[1].split()[0]
-    except OSError:
-        return False
-    return state not in ("Z", "X")
 
 
 def interrupt(proc: subprocess.Popen[str], signum: int) -> tuple[float, str, str]:

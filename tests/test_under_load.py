@@ -15,6 +15,7 @@ import time
 from pathlib import Path
 
 import pytest
+from tests.conftest import alive
 
 ROOT = Path(__file__).resolve().parent.parent
 SCRIPT = ROOT / "bench" / "under_load.py"
@@ -45,14 +46,6 @@ def under_load(code: str, *extra: str) -> subprocess.Popen[str]:
         [sys.executable, str(SCRIPT), "--per-core", "1", *extra, "--", sys.executable, "-c", code],
         stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, start_new_session=True,
     )  # fmt: skip
-
-
-def alive(pid: int) -> bool:
-    try:
-        state = Path(f"/proc/{pid}/stat").read_text().rsplit(")", 1)[1].split()[0]
-    except OSError:
-        return False
-    return state not in ("Z", "X")
 
 
 def gone(pids: list[int], within_s: float = 30.0) -> bool:

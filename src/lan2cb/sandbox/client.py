@@ -324,16 +324,16 @@ class Sandbox:
             if fresh:  # first calls: each may use the setup budget
                 deadline += len(fresh) * self.setup_deadline_s
                 stall = self.setup_deadline_s
-            cpu = proc.cpu
-            began = cpu.read()
+            cpu = proc.cpu  # the request reads it as it starts (proc.started_cpu)
             try:
                 reply = proc.request(data, deadline, stall)
                 entries, times = check_tick_reply(reply, len(pending))
             except (WorkerStalled, ChannelError) as exc:
-                self._stopped(exc, pending, results, cpu.read() - began)
+                self._stopped(exc, pending, results, cpu.read() - proc.started_cpu)
                 proc = self._worker()
                 continue
-            self._account(pending, entries, times, cpu.read() - began, results, set(fresh))
+            spent = cpu.read() - proc.started_cpu
+            self._account(pending, entries, times, spent, results, set(fresh))
             break
         return {unit_id: results[unit_id] for unit_id in calls}
 
