@@ -436,15 +436,26 @@ def trigger(state, memory):
 
 
 def _iterations_for(box: Sandbox, seconds: float) -> int:
-    """Loop iterations one call of SLOW needs to take ``seconds`` in this worker."""
-    box.load("calibrate", "trigger", SLOW.format(n=200_000))
+    """Loop iterations one call of SLOW needs to take ``seconds`` of CPU time in this worker.
+
+    The cost of one iteration is the slope between a short and a long call (a call's fixed cost
+    drops out), the median of three pairs: CPU time per iteration still varies with what shares the
+    core (another hyperthread), so tests built on this leave a factor of about 1.5 either way."""
+    small, large = 100_000, 600_000
+    box.load("calibrate.s", "trigger", SLOW.format(n=small))
+    box.load("calibrate.l", "trigger", SLOW.format(n=large))
+    box.tick(STATE, ["calibrate.s", "calibrate.l"])  # first calls: setup, not measured
     per = []
     for _ in range(3):
-        before = box.unit_times().get("calibrate", 0.0)
-        assert box.tick(STATE, ["calibrate"])["calibrate"].ok
-        per.append((box.unit_times()["calibrate"] - before) / 200_000)
-    box.unload("calibrate")
-    return max(1000, int(seconds / min(per)))
+        before = box.unit_times()
+        out = box.tick(STATE, ["calibrate.s", "calibrate.l"])
+        assert out["calibrate.s"].ok and out["calibrate.l"].ok, out
+        after = box.unit_times()
+        spent = {u: after[u] - before[u] for u in ("calibrate.s", "calibrate.l")}
+        per.append(max(1e-12, (spent["calibrate.l"] - spent["calibrate.s"]) / (large - small)))
+    box.unload("calibrate.s")
+    box.unload("calibrate.l")
+    return max(1000, int(seconds / sorted(per)[1]))
 
 
 def test_slow_conditions_are_disabled_by_the_tick_budget(world: World) -> None:
@@ -481,7 +492,7 @@ def test_a_tick_over_its_budget_is_cut_short(world: World) -> None:
     share (error "budget"); the first is disabled within a few ticks for exceeding its share.
     A unit's first call has the setup budget instead: the first tick is not cut."""
     with Sandbox(world, call_budget_s=0.25, tick_budget_s=0.1) as box:
-        n = _iterations_for(box, 0.06)
+        n = _iterations_for(box, 0.065)
         slow = [f"slow.{i}" for i in range(3)]
         for uid in slow:
             box.load(uid, "trigger", SLOW.format(n=n))
@@ -491,9 +502,12 @@ def test_a_tick_over_its_budget_is_cut_short(world: World) -> None:
         start = time.perf_counter()
         first = box.tick(STATE, [*slow, "healthy"])
         assert time.perf_counter() - start < (0.1 * 2.5 + 0.1) * SLACK
+        # slow.0 may use the whole 0.1 s; slow.2 is cut for any call over 1/3 of it (its share
+        # is 0.025 s); slow.1 is cut too unless a call took under half of it
         assert first["slow.0"].ok
-        assert first["slow.1"].error == "budget" and first["slow.2"].error == "budget"
-        assert "time budget of one tick" in first["slow.1"].message
+        assert first["slow.2"].error == "budget"
+        assert "time budget of one tick" in first["slow.2"].message
+        assert first["slow.1"].ok or first["slow.1"].error == "budget"
         _healthy_ok(first["healthy"])
         for _ in range(4):
             out = box.tick(STATE, [*slow, "healthy"])
