@@ -1,5 +1,6 @@
 """Behavior trees: the node model, parsing LLM output, checks against a world, deterministic
-semantics (ready actions, status propagation, replans) and rendering."""
+semantics (ready actions, status propagation, replans reconciled by what nodes are) and
+rendering."""
 
 from .checks import can_run_together, check_structure, check_tree, validate_tree
 from .model import (
@@ -14,6 +15,7 @@ from .model import (
     tree_json_schema,
 )
 from .parse import load_tree, parse_tree, save_tree, tree_from_data
+from .reconcile import Reconciled, reconcile, same_task
 from .render import STATUS_COLORS, render_dot, render_mermaid, render_text
 from .semantics import (
     finish_action,
@@ -35,6 +37,7 @@ __all__ = [
     "ActionType",
     "Node",
     "NodeType",
+    "Reconciled",
     "Status",
     "can_run_together",
     "check_structure",
@@ -46,10 +49,12 @@ __all__ = [
     "merge_statuses",
     "parse_tree",
     "ready_actions",
+    "reconcile",
     "render_dot",
     "render_mermaid",
     "render_text",
     "replace_subtree",
+    "same_task",
     "save_tree",
     "settle",
     "start",
