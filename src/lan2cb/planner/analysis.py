@@ -205,13 +205,22 @@ class MissionAnalyst:
             raise ValidationError(problems)
         return tree
 
-    def tree(self, mission_text: str, dependencies: dict[str, Any], finished: str = "") -> Node:
+    def tree(
+        self,
+        mission_text: str,
+        dependencies: dict[str, Any],
+        replan: dict[str, Any] | None = None,
+    ) -> Node:
+        """The behavior tree of the dependency analysis; ``replan`` (the variables of
+        :func:`replan_context`) makes it a replan's tree, the request showing the current tree,
+        the situation now, what fired and the rule about idx values."""
         user = self.dialogue.prompts.render(
             "tree",
             world=self.world_text,
             mission=mission_text,
             dependencies=json.dumps(dependencies),
-            finished=finished,
+            replan=replan is not None,
+            **(replan or {}),
         )
         return self._ask("tree", user, self.accept_tree)
 
@@ -223,28 +232,120 @@ class MissionAnalyst:
         return Analysis(text, deps, tree, standardised=self.template)
 
     def replan(
-        self, analysis: Analysis, tree: Node, node: Node, state: dict[str, Any] | None = None
+        self,
+        analysis: Analysis,
+        tree: Node,
+        node: Node,
+        state: dict[str, Any] | None = None,
+        memory: dict[str, Any] | None = None,
     ) -> Node:
-        """After the trigger of ``node`` fired (in ``state``): update the dependency analysis,
-        build a new tree."""
-        state = state or {}
+        """After the trigger of ``node`` fired (in ``state``, the node's ``memory`` then):
+        update the dependency analysis, build a new tree; both requests show the current tree,
+        the situation now and what fired (the executive reconciles the reply with the current
+        tree, :func:`lan2cb.bt.reconcile`)."""
+        context = replan_context(self.mission.world, tree, node, state, memory)
         user = self.dialogue.prompts.render(
             "replan",
-            task=f"{node.idx} ({node.task_name})",
-            trigger=node.trigger_condition or "its trigger condition",
-            time=f"{float(state.get('time', 0.0)):.2f}",
-            now=describe_now(self.mission.world, state) if state else "(not known)",
+            task=context["task"],
+            trigger=context["trigger"],
+            time=context["time"],
+            evidence=context["evidence"],
+            now=context["now"],
             mission=analysis.mission_text,
             dependencies=json.dumps(analysis.dependencies),
-            tree=render_text(tree, details=True),
+            tree=context["current_tree"],
         )
         deps = self._ask("replan", user, parse_dependencies, meta={"node": node.idx})
-        finished = "\n".join(
-            f"[{n.idx}] {n.node_type} '{n.task_name}': {n.status}"
-            for n in tree.iter_nodes()
-            if n.status in ("Success", "Failure") and n.idx != node.idx
-        )
-        new_tree = self.tree(analysis.mission_text, deps, finished=finished)
+        new_tree = self.tree(analysis.mission_text, deps, replan=context)
         analysis.history.append({"trigger": node.idx, "dependencies": deps})
         analysis.dependencies = deps
         return new_tree
+
+
+FIRED_BY = "fired_by"
+"""The memory key where a trigger may store what made it true (``memory["fired_by"] =
+{"objects": [2], "robots": [0, 1]}``); replan requests show it first."""
+
+MEMORY_CHARS = 600
+"""At most this many characters of a stopped node's memory (compact JSON) in a replan request."""
+
+
+def compact_json(value: Any, limit: int = MEMORY_CHARS) -> str:
+    """``value`` as one line of JSON, cut to ``limit`` characters (ending ``... (cut)``).
+
+    Args:
+        value: JSON-able data (other values are written with ``str``).
+        limit: the most characters returned.
+
+    Returns:
+        The JSON text.
+
+    Example:
+        compact_json({"robots": [0, 1]})  # -> '{"robots": [0, 1]}'
+    """
+    text = json.dumps(value, ensure_ascii=False, default=str)
+    if len(text) <= limit:
+        return text
+    tail = " ... (cut)"
+    return text[: max(0, limit - len(tail))] + tail
+
+
+def describe_evidence(node: Node, memory: dict[str, Any] | None) -> str:
+    """What the stopped node's memory says about its trigger, for replan requests: the value of
+    :data:`FIRED_BY` (when stored) and the rest of the memory (when any), each as compact JSON
+    of at most :data:`MEMORY_CHARS` characters; "" when there is nothing.
+
+    Args:
+        node: the node whose trigger fired.
+        memory: its memory at that step, or None when not known.
+
+    Returns:
+        Up to two lines of text.
+
+    Example:
+        describe_evidence(node, {"fired_by": {"objects": [2]}})
+        # -> 'What made it true (fired_by): {"objects": [2]}'
+    """
+    if not memory:
+        return ""
+    lines = []
+    if FIRED_BY in memory:
+        lines.append(f"What made it true (fired_by): {compact_json(memory[FIRED_BY])}")
+    rest = {k: v for k, v in memory.items() if k != FIRED_BY}
+    if rest:
+        lines.append(f"Node {node.idx} memory at that step: {compact_json(rest)}")
+    return "\n".join(lines)
+
+
+def replan_context(
+    world: Any,
+    tree: Node,
+    node: Node,
+    state: dict[str, Any] | None,
+    memory: dict[str, Any] | None = None,
+) -> dict[str, Any]:
+    """The variables both replan requests (``replan.j2`` and the tree stage) show: the stopped
+    node (``task``), its ``trigger`` text, the ``time``, the ``evidence`` from its memory
+    (:func:`describe_evidence`), the situation ``now``, the ``current_tree`` with statuses and
+    the first ``free`` idx (above every idx of the tree).
+
+    Args:
+        world: the mission's world.
+        tree: the tree when the trigger fired.
+        node: the node whose trigger fired.
+        state: the dynamic state then (None or empty: not known).
+        memory: the node's memory then (None: not known).
+
+    Returns:
+        A dict of template variables.
+    """
+    state = state or {}
+    return {
+        "task": f"{node.idx} ({node.task_name})",
+        "trigger": node.trigger_condition or "its trigger condition",
+        "time": f"{float(state.get('time', 0.0)):.2f}",
+        "evidence": describe_evidence(node, memory),
+        "now": describe_now(world, state) if state else "(not known)",
+        "current_tree": render_text(tree, details=True),
+        "free": max(n.idx for n in tree.iter_nodes()) + 1,
+    }
