@@ -237,7 +237,7 @@ def test_two_triggers_in_one_step_replan_once_when_the_first_replan_stops_both(
         def __init__(self) -> None:
             self.calls: list[int] = []
 
-        def replan(self, tree, node, state):  # type: ignore[no-untyped-def]
+        def replan(self, tree, node, state, memory=None):  # type: ignore[no-untyped-def]
             self.calls.append(node.idx)
             return Plan(tree_from_data(after))
 

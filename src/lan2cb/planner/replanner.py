@@ -16,5 +16,9 @@ class LLMReplanner:
         self.analyst = analyst
         self.analysis = analysis
 
-    def replan(self, tree: Node, node: Node, state: dict[str, Any]) -> Plan | None:
-        return Plan(self.analyst.replan(self.analysis, tree, node, state))
+    def replan(
+        self, tree: Node, node: Node, state: dict[str, Any], *, memory: dict[str, Any] | None = None
+    ) -> Plan | None:
+        """The new plan (a tree; its units are written as its nodes start), the LLM seeing the
+        tree, the situation now and what fired (``memory``: the stopped node's)."""
+        return Plan(self.analyst.replan(self.analysis, tree, node, state, memory=memory))

@@ -36,8 +36,8 @@ from ..bt import (
     Node,
     finish_action,
     is_done,
-    merge_statuses,
     ready_actions,
+    reconcile,
     render_text,
     start,
     validate_tree,
@@ -515,23 +515,61 @@ class Executive:
             self._start_ready()
 
     def _replan(self, node: Node, state: dict[str, Any]) -> None:
+        """Ask the replanner for a new tree after ``node``'s trigger fired (with what the node's
+        memory holds now) and reconcile it with the current one (:func:`lan2cb.bt.reconcile`):
+        kept nodes keep their idx and status, the stopped task is over, new nodes start under
+        fresh idx (a fixed plan's units are renumbered with them)."""
+        memory = self._node_memory(node.idx) if self.replanner is not None else None
+        extra: dict[str, Any] = {}
+        if memory and "fired_by" in memory:
+            extra["fired_by"] = memory["fired_by"]
         plan = (
-            self.replanner.replan(self.tree, node, expand_state(state)) if self.replanner else None
+            self.replanner.replan(self.tree, node, expand_state(state), memory=memory)
+            if self.replanner is not None
+            else None
         )
         if plan is None:
-            self._event("replan", node=node.idx, outcome="none: the triggered action fails")
+            self._event("replan", node=node.idx, outcome="none: the triggered action fails",
+                        **extra)  # fmt: skip
             self.tree = finish_action(self.tree, node.idx, success=False)
             return
         self.counts["replans"] += 1
-        new_tree = merge_statuses(self.tree, plan.tree, keep_running=True)
-        if any(n.idx == node.idx for n in ready_actions(new_tree)):
-            # the triggering task is over, whether or not the new tree still lists it
-            new_tree = finish_action(new_tree, node.idx, success=False)
+        new_tree, renumbered = reconcile(self.tree, plan.tree, node.idx)
         self.tree = validate_tree(new_tree, self.world)
+        units = _renumber_units(plan.units, renumbered)
         if isinstance(self.units, PlanUnits):
-            self.units.add(plan)
+            self.units.add(Plan(self.tree, units))
+        if renumbered:
+            extra["renumbered"] = {str(k): v for k, v in renumbered.items()}
         self._event("replan", node=node.idx, outcome="new tree", tree=plan.tree.to_data(),
-                    units={u.unit_id: u.source for u in plan.units.values()})  # fmt: skip
+                    units={u.unit_id: u.source for u in units.values()}, **extra)  # fmt: skip
+
+    def _node_memory(self, idx: int) -> dict[str, Any] | None:
+        """The memory of running node ``idx`` (shared by its units), or None when it has no
+        trigger unit loaded or the sandbox cannot say."""
+        deployed = self._running.get(idx)
+        uid = deployed.trigger if deployed is not None else None
+        if uid is None:
+            return None
+        try:
+            return self.sandbox.memory(uid)
+        except Lan2cbError:
+            return None
+
+
+def _renumber_units(units: dict[str, Unit], renumbered: dict[int, int]) -> dict[str, Unit]:
+    """A plan's units with their node idx (and unit ids) changed as ``renumbered`` says."""
+    if not renumbered:
+        return dict(units)
+    out: dict[str, Unit] = {}
+    for unit in units.values():
+        if unit.node is None or unit.node not in renumbered:
+            out[unit.unit_id] = unit
+            continue
+        node = renumbered[unit.node]
+        moved = Unit(unit_id(node, unit.kind), unit.kind, unit.source, node)
+        out[moved.unit_id] = moved
+    return out
 
 
 def _true(result: CallResult | None) -> bool:

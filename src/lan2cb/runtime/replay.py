@@ -55,7 +55,9 @@ class RecordedReplanner:
     def __init__(self, events: list[dict[str, Any]]) -> None:
         self.replans = deque(e for e in events if e["event"] == "replan")
 
-    def replan(self, tree: Node, node: Node, state: dict[str, Any]) -> Plan | None:
+    def replan(
+        self, tree: Node, node: Node, state: dict[str, Any], *, memory: dict[str, Any] | None = None
+    ) -> Plan | None:
         if not self.replans:
             return None
         event = self.replans.popleft()

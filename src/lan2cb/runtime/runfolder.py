@@ -52,7 +52,9 @@ class FixtureReplanner:
     def __init__(self, folder: Path) -> None:
         self.folder = folder
 
-    def replan(self, tree: Node, node: Node, state: dict[str, Any]) -> Plan | None:
+    def replan(
+        self, tree: Node, node: Node, state: dict[str, Any], *, memory: dict[str, Any] | None = None
+    ) -> Plan | None:
         path = self.folder / str(node.idx)
         return load_plan(path, complete=False) if path.is_dir() else None
 

@@ -16,9 +16,16 @@ class UnitSource(Protocol):
 
 
 class Replanner(Protocol):
-    """Called when the trigger of an action fires; returns the new plan, or None to end the action."""
+    """Called when the trigger of an action fires; returns the new plan, or None to end the action.
 
-    def replan(self, tree: Node, node: Node, state: dict[str, Any]) -> Plan | None: ...
+    ``memory`` is the stopped node's memory at that step (what its units stored, e.g.
+    ``memory["fired_by"] = {"objects": [2], "robots": [0, 1]}``: what made the trigger true), or
+    None when the sandbox cannot say. The executive reconciles the new tree with the current one
+    (:func:`lan2cb.bt.reconcile`)."""
+
+    def replan(
+        self, tree: Node, node: Node, state: dict[str, Any], *, memory: dict[str, Any] | None = None
+    ) -> Plan | None: ...
 
 
 class PlanUnits:
