@@ -269,3 +269,92 @@ def test_two_triggers_in_one_step_replan_once_when_the_first_replan_stops_both(
     events = [e for e in read_session(tmp_path / "session.jsonl") if e["event"] == "trigger"]
     assert [e.get("outcome") for e in events] == [None, "already replanned"]
     assert record["mission_finished"]
+
+
+def tree_state(t: float, node1: str = "Success", node2: str = "Running") -> dict:
+    """Node 1 allocated goals and finished; node 2 (a hold) runs; rows carry the points."""
+    return {**state_at(t), "nodes": [
+        [0, "mission", "Sequence", "Running", 0.0, None, [], []],
+        [1, "allocate", "Action", node1, 0.5, 2.5, [0, 1], [[2.0, 3.0], [4.0, 3.5]]],
+        [2, "hold", "Action", node2, 2.5, None, [0, 1], [[6, 1]]],
+        [3, "later", "Action", "Idle", None, None, [2], []],
+    ]}  # fmt: skip
+
+
+ALLOCATE = """
+def execute(state, lib, memory):
+    memory["goal"] = {"0": list(state.node(1).points[1]), "1": [2, 3]}
+    memory["n"] = memory.get("n", 0) + 1
+    return {}
+"""
+# node 2's finished reads node 1's allocation (JSON values: lists read as tuples) and copies it
+READ_OTHER = """
+def finished(state, memory):
+    goal = state.node(1).memory["goal"]
+    memory["copy"] = goal
+    memory["n1"] = dict(state.node(1).memory)["n"]
+    return (goal["0"] == (4.0, 3.5) and goal == {"0": [4.0, 3.5], "1": [2, 3]}
+            and state.node(2).points == ((6.0, 1.0),) and state.node(3).memory == {}
+            and len(state.node(3).memory) == 0 and state.node(0).points == ())
+"""
+
+
+def test_a_node_reads_its_points_and_another_nodes_memory(sb: Sandbox) -> None:
+    sb.load("node1.execute", "execute", ALLOCATE, [0, 1], memory_group="node1")
+    sb.load("node2.finished", "finished", READ_OTHER, memory_group="node2")
+    assert sb.tick(tree_state(1.0, "Running"), ["node1.execute"])["node1.execute"].ok
+    # node 1 finishes: its units go, its memory stays readable
+    sb.unload("node1.execute")
+    state = tree_state(3.0)
+    assert sb.dry_run("node2.finished", state).value is True
+    assert sb.tick(state, ["node2.finished"])["node2.finished"].value is True
+    assert sb.memory("node2.finished") == {"copy": {"0": [4.0, 3.5], "1": [2, 3]}, "n1": 1}
+    # node 1 runs again (after a replan): fresh memory, and Idle reads as {}
+    sb.load("node1.execute", "execute", ALLOCATE, [0, 1], memory_group="node1")
+    probe = "def trigger(state, memory):\n    return state.node(1).memory == {}\n"
+    sb.load("probe", "trigger", probe)
+    assert sb.tick(tree_state(4.0, "Idle"), ["probe"])["probe"].value is True
+    assert sb.tick(tree_state(4.0, "Running"), ["probe"])["probe"].value is True
+    sb.tick(tree_state(4.0, "Running"), ["node1.execute"])
+    assert sb.tick(tree_state(4.0, "Running"), ["probe"])["probe"].value is False
+    for uid in ("node1.execute", "node2.finished", "probe"):
+        sb.unload(uid)
+
+
+@pytest.mark.parametrize(
+    "write",
+    [
+        'state.node(1).memory["goal"] = 1',
+        'state.node(1).memory["goal"]["0"] = 1',
+        'del state.node(1).memory["goal"]',
+        'dict.update(state.node(1).memory, {"goal": 1})',
+        "state.node(1).memory.clear()",
+        'state.node(1).memory["goal"]["0"].append(1)',
+    ],
+)
+def test_another_nodes_memory_cannot_be_changed(sb: Sandbox, write: str) -> None:
+    sb.load("node1.execute", "execute", ALLOCATE, [0, 1], memory_group="node1")
+    sb.tick(tree_state(1.0, "Running"), ["node1.execute"])
+    source = f"def finished(state, memory):\n    {write}\n    return True\n"
+    sb.load("node2.finished", "finished", source, memory_group="node2")
+    result = sb.tick(tree_state(1.0, "Running"), ["node2.finished"])["node2.finished"]
+    assert result.status == "error" and result.error in ("TypeError", "AttributeError")
+    assert sb.memory("node1.execute") == {"goal": {"0": [4.0, 3.5], "1": [2, 3]}, "n": 1}
+    for uid in ("node1.execute", "node2.finished"):
+        sb.unload(uid)
+
+
+def test_points_and_finished_memories_survive_a_worker_restart(world: World) -> None:
+    with Sandbox(world, call_budget_s=0.05, tick_deadline_s=0.3) as box:
+        box.load("node1.execute", "execute", ALLOCATE, [0, 1], memory_group="node1")
+        box.tick(tree_state(1.0, "Running"), ["node1.execute"])
+        box.unload("node1.execute")  # the host fetches the memory of a group's last unit
+        box.load("node2.finished", "finished", READ_OTHER, memory_group="node2")
+        hog = "def trigger(state, memory):\n    n = 10 ** 10\n    return sum(range(n)) > 0\n"
+        box.load("hog", "trigger", hog)
+        state = tree_state(3.0)
+        first = box.pid
+        out = box.tick(state, ["hog", "node2.finished"])
+        assert box.restarts == 1 and box.pid != first and out["hog"].error == "Timeout"
+        assert out["node2.finished"].value is True  # run again in the new worker
+        assert box.tick(state, ["node2.finished"])["node2.finished"].value is True

@@ -278,6 +278,8 @@ ALLOWED_TYPES = frozenset(
                 "RegionView",
                 "ObstacleView",
                 "ArenaView",
+                "FrozenDict",
+                "FrozenList",
             )
         ),
         *(

@@ -20,6 +20,7 @@ from pathlib import Path
 from ..bt import Node, parse_tree, save_tree
 from ..errors import Problem, ValidationError
 from ..sandbox.gate import UnitKind
+from ..sandbox.snapshot import node_group
 
 MISSION_UNIT = "mission_finished"
 _UNIT_FILE = re.compile(r"^node(\d+)_(execute|trigger|finished)\.py$")
@@ -37,7 +38,7 @@ class Unit:
     @property
     def memory_group(self) -> str:
         """The units that share this unit's ``memory``: all units of one node (``node3``)."""
-        return MISSION_UNIT if self.node is None else f"node{self.node}"
+        return MISSION_UNIT if self.node is None else node_group(self.node)
 
     @property
     def filename(self) -> str:

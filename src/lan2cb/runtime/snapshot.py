@@ -39,10 +39,11 @@ class NodeClock:
 
     def rows(self, tree: Node) -> list[list[Any]]:
         """The nodes as ``[idx, task_name, node_type, status, started_at, finished_at,
-        robot_ids]`` rows, root first (the wire form of ``state.nodes``)."""
+        robot_ids, points]`` rows, root first (the wire form of ``state.nodes``; points as
+        ``[[x, y], ...]``, which the sandbox sends its worker only when they change)."""
         return [
             [n.idx, n.task_name, n.node_type, n.status, self.started.get(n.idx),
-             self.finished.get(n.idx), list(n.robot_ids)]
+             self.finished.get(n.idx), list(n.robot_ids), [[x, y] for x, y in n.points]]
             for n in tree.iter_nodes()
         ]  # fmt: skip
 

@@ -90,6 +90,7 @@ class _Record:
     strikes: int = 0  # ticks in a row over its share of the tick budget
     bank: float = 0.0  # seconds it may still take beyond its sustained share
     fresh: bool = True  # its first tick in the current worker is still to come (setup budget)
+    ran: bool = False  # ticked since the host last fetched its memory
 
 
 class Sandbox:
@@ -170,6 +171,10 @@ class Sandbox:
                       "packs": pack_specs(self.packs)}  # fmt: skip
         self._python = python
         self._units: dict[str, _Record] = {}
+        self._kept: dict[str, dict[str, Any]] = {}  # memory of groups without units (finished)
+        self._points: dict[str, Any] = {}  # the node points the worker has (state.node(i).points)
+        self._rows: Any = None  # the node rows of the last state sent, and their wire form
+        self._rows_wire: list[Any] | None = None
         self._times: dict[str, float] = {}
         self._namespaces = bool(namespaces)
         self._proc: WorkerProcess | None = _start(self._init, python, self._namespaces)
@@ -242,7 +247,9 @@ class Sandbox:
                 raise
         self._units.pop(unit_id, None)
         group = memory_group or unit_id
-        shared = next((r.memory for r in self._units.values() if r.group == group), {})
+        shared = next((r.memory for r in self._units.values() if r.group == group), None)
+        first = shared is None
+        shared = {} if shared is None else shared
         record = _Record(kind, source, robots, unsafe_skip_gate_for_tests, group, shared)
         record.bank = self.tick_budget_s
         proc = self._worker()
@@ -259,6 +266,8 @@ class Sandbox:
             raise err
         record.loaded = True
         self._units[unit_id] = record
+        if first:
+            self._kept.pop(group, None)
 
     def unload(self, unit_id: str) -> None:
         """Forget a unit (no error if it does not exist).
@@ -269,6 +278,15 @@ class Sandbox:
         Example:
             sb.unload("visit.execute")
         """
+        record = self._units.get(unit_id)
+        if record is None:
+            return
+        if not any(r.group == record.group for u, r in self._units.items() if u != unit_id):
+            # its group's last unit: the worker keeps the memory for state.node(idx).memory,
+            # and so does the host (for a restarted worker)
+            if record.ran:
+                self.memory(unit_id)
+            self._kept[record.group] = record.memory
         record = self._units.pop(unit_id, None)
         if record is None or not record.loaded:
             return
@@ -315,8 +333,10 @@ class Sandbox:
                 results[unit_id] = CallResult(unit_id, "disabled", message="disabled after a fault")
             else:
                 pending.append(unit_id)
+                record.ran = True
         self.ticks += 1
-        state = encode(dynamic_state)[:-1]
+        state = self._wire_state(dynamic_state)
+        proc = self._worker()  # (a new one if the points' message had to restart it)
         while pending:
             data = b'{"op":"tick","state":' + state + b',"calls":' + encode(pending)[:-1] + b"}\n"
             fresh = [unit_id for unit_id in pending if units[unit_id].fresh]
@@ -368,11 +388,14 @@ class Sandbox:
         record = self._record(unit_id)
         if not record.loaded:
             return CallResult(unit_id, "disabled", message="not loaded after a sandbox restart")
+        state = self._wire_state(dynamic_state)
+        if not record.loaded:  # the points' message restarted the worker
+            return CallResult(unit_id, "disabled", message="not loaded after a sandbox restart")
         proc = self._worker()
-        data = b'{"op":"dry","id":' + encode(unit_id)[:-1] + b',"state":' + encode(dynamic_state)
+        data = b'{"op":"dry","id":' + encode(unit_id)[:-1] + b',"state":' + state + b"}\n"
         deadline = self.setup_deadline_s  # a trial is a first call
         try:
-            entry = check_dry_reply(proc.request(data[:-1] + b"}\n", deadline, deadline))
+            entry = check_dry_reply(proc.request(data, deadline, deadline))
         except (WorkerStalled, ChannelError) as exc:
             stop = exc if isinstance(exc, WorkerStalled) else proc.fault(str(exc))
             self._respawn()
@@ -409,6 +432,7 @@ class Sandbox:
                 for other in self._units.values():
                     if other.group == record.group:
                         other.memory = memory
+                        other.ran = False
         return json.loads(json.dumps(record.memory))
 
     def close(self, *, wait: bool = True) -> None:
@@ -424,6 +448,40 @@ class Sandbox:
         self._finalizer.detach()
 
     # -- internals --------------------------------------------------------------------------
+
+    def _wire_state(self, dynamic_state: dict[str, Any]) -> bytes:
+        """The JSON of a dynamic state as a tick sends it (without the closing brace's newline).
+
+        Node rows may carry the node's points as an eighth item (:meth:`.NodeClock.rows`); they
+        go to the worker once, by a ``nodes`` message when they change, and the rows are sent
+        without them. New rows (another list than the last state's) are looked at again."""
+        rows = dynamic_state.get("nodes")
+        if rows is not self._rows:
+            self._rows = rows
+            wire = None
+            points: dict[str, Any] = {}
+            if rows and any(len(r) > 7 for r in rows):
+                points = {str(r[0]): r[7] for r in rows if len(r) > 7 and r[7]}
+                wire = [r[:7] for r in rows]
+            self._rows_wire = wire
+            if points != self._points:
+                self._send_points(points)
+        if self._rows_wire is not None:
+            dynamic_state = {**dynamic_state, "nodes": self._rows_wire}
+        return encode(dynamic_state)[:-1]
+
+    def _send_points(self, points: dict[str, Any]) -> None:
+        """Tell the worker the node points (a restarted worker gets them with its init)."""
+        self._points = points
+        proc = self._worker()
+        try:
+            check_ok_reply(proc.request(encode({"op": "nodes", "points": points}),
+                                        self.tick_deadline_s, self.tick_deadline_s))  # fmt: skip
+        except (WorkerStalled, ChannelError) as exc:
+            stop = exc if isinstance(exc, WorkerStalled) else proc.fault(str(exc))
+            _LOG.warning("sandbox worker: restarted after the node points message (%s)",
+                         stop.reason)  # fmt: skip
+            self._respawn()
 
     def _record(self, unit_id: str) -> _Record:
         try:
@@ -469,7 +527,8 @@ class Sandbox:
             for record in self._units.values():
                 record.loaded = False
                 record.fresh = True  # reloaded from its saved memory: a first call again
-            proc = _start(self._init, self._python, self._namespaces)
+            init = {**self._init, "node_points": self._points, "kept": self._kept}
+            proc = _start(init, self._python, self._namespaces)
             self._proc = proc
             self._finalizer = weakref.finalize(self, _kill, proc)
             current = ""

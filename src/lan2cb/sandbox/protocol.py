@@ -9,6 +9,9 @@ Host -> worker messages carry an ``op``:
 - ``tick``: ``state`` (the dynamic state) and ``calls`` (unit ids, run in order).
 - ``dry``: ``id``, ``state``: run once on a copy of the unit's memory.
 - ``memory``: ``id``: the unit's memory.
+- ``nodes``: ``points`` ({idx: [[x, y], ...]}): the behavior tree's node points, sent when they
+  change (``state.node(idx).points``; the init message carries them, and the memories of node
+  groups no unit uses any more, ``kept``, to a restarted worker).
 
 Both sides use orjson when it is installed (the standard library otherwise); messages are strict
 JSON: no NaN, no integers beyond 64 bits, no lone surrogates, at most 1024 levels deep
@@ -33,6 +36,7 @@ from __future__ import annotations
 import json
 import math
 import struct
+from collections.abc import Mapping
 from typing import Any
 
 import numpy as np
@@ -71,6 +75,8 @@ def _default(value: Any) -> Any:
 def _strict_default(value: Any) -> Any:
     if isinstance(value, tuple):  # named tuples such as state.robot(i)
         return list(value)
+    if isinstance(value, Mapping):  # read-only dicts such as state.node(i).memory
+        return dict(value)
     raise TypeError(f"a {type(value).__name__} is not JSON-able")
 
 

@@ -13,6 +13,8 @@ in radians.
 from __future__ import annotations
 
 import math
+from collections.abc import Callable
+from functools import partial
 from typing import Any
 
 from pydantic import ConfigDict, Field
@@ -29,7 +31,18 @@ from ..world.model import (
     World,
     WorldObject,
 )
-from .views import ArenaView, NodeView, ObjectView, ObstacleView, RegionView, RobotView, _Frozen
+from .views import (
+    EMPTY_MEMORY,
+    ArenaView,
+    FrozenDict,
+    NodeView,
+    ObjectView,
+    ObstacleView,
+    RegionView,
+    RobotView,
+    _Frozen,
+    _xy,
+)
 
 _FROZEN = ConfigDict(frozen=True)
 
@@ -173,6 +186,49 @@ class Scene:
         self.robot_rows = {rid: i for i, rid in enumerate(self.robot_order)}
 
 
+def node_group(idx: int) -> str:
+    """The memory group of a behavior-tree node's units (its execute, trigger and finished share
+    one ``memory``), e.g. ``node3``; ``state.node(3).memory`` reads this group's memory.
+
+    Example:
+        sb.load("node3.execute", "execute", code, [0], memory_group=node_group(3))
+    """
+    return f"node{idx}"
+
+
+class NodeData:
+    """What node views show besides a tick's rows, kept by the worker: each node's points (sent
+    when the tree changes) and a reader of node memories.
+
+    Args:
+        points: {idx: tuple of (x, y)}.
+        memory: ``memory(idx)`` -> the node's memory as a dict of read-only JSON values (the
+            contents of its :class:`~.views.FrozenDict`); None: every node's memory is {}.
+
+    Example:
+        state = StateView(scene, dynamic_state, NodeData({1: ((2.0, 3.0),)}, worker.node_memory))
+    """
+
+    __slots__ = ("memory", "points")
+
+    def __init__(self, points: dict[int, tuple[tuple[float, float], ...]] | None = None,
+                 memory: Callable[[int], dict[str, Any]] | None = None) -> None:  # fmt: skip
+        self.points = points or {}
+        self.memory = memory
+
+
+def node_points(raw: Any) -> dict[int, tuple[tuple[float, float], ...]]:
+    """Node points from their wire form ``{"idx": [[x, y], ...]}`` (tuples, by int idx).
+
+    Example:
+        node_points({"1": [[2, 3]]})  # {1: ((2.0, 3.0),)}
+    """
+    return {int(k): tuple(_xy(p) for p in v) for k, v in (raw or {}).items()}
+
+
+_NO_NODE_DATA = NodeData()
+
+
 class StateView(_Frozen):
     """The world at this tick (read-only).
 
@@ -193,13 +249,14 @@ class StateView(_Frozen):
         far = [r.id for r in state.robots if state.region(0).distance(r.position) > 1.0]
     """
 
-    __slots__ = ("_by_id", "_coverage", "_data", "_lazy", "_nodes", "_objects", "_objects_by_id",
-                 "_robots", "_scene")  # fmt: skip
+    __slots__ = ("_by_id", "_coverage", "_data", "_extra", "_lazy", "_nodes", "_objects",
+                 "_objects_by_id", "_robots", "_scene")  # fmt: skip
 
-    def __init__(self, scene: Scene, data: dict[str, Any]) -> None:
+    def __init__(self, scene: Scene, data: dict[str, Any], nodes: NodeData | None = None) -> None:
         put = object.__setattr__
         put(self, "_scene", scene)
         put(self, "_data", data)
+        put(self, "_extra", nodes or _NO_NODE_DATA)
         for name in ("_robots", "_by_id", "_objects", "_objects_by_id", "_coverage", "_nodes",
                      "_lazy"):  # fmt: skip
             put(self, name, None)
@@ -406,12 +463,20 @@ class StateView(_Frozen):
         """Every node of the behavior tree at this tick, root first (empty outside a run)."""
         if self._nodes is None:
             views = []
+            extra = self._extra
+            read = extra.memory
             for n in self._data.get("nodes", ()):
-                idx, name, node_type, status, started, finished, robots = n
-                views.append(NodeView(int(idx), str(name), str(node_type), str(status),
+                idx, name, node_type, status, started, finished, robots = n[:7]
+                i = int(idx)
+                points = (tuple(_xy(p) for p in n[7]) if len(n) > 7 and n[7]
+                          else extra.points.get(i, ()))  # fmt: skip
+                status = str(status)
+                memory = (EMPTY_MEMORY if read is None or status == "Idle"
+                          else FrozenDict(load=partial(read, i)))  # fmt: skip
+                views.append(NodeView(i, str(name), str(node_type), status,
                                       None if started is None else float(started),
                                       None if finished is None else float(finished),
-                                      tuple(int(r) for r in robots)))  # fmt: skip
+                                      tuple(int(r) for r in robots), points, memory))  # fmt: skip
             object.__setattr__(self, "_nodes", tuple(views))
         return self._nodes  # type: ignore[return-value]
 

@@ -5,8 +5,8 @@ in metres, velocities (vx, vy) in m/s, angles in radians.
 
 from __future__ import annotations
 
-from collections.abc import Sequence
-from typing import NamedTuple
+from collections.abc import Callable, Iterator, Mapping, Sequence
+from typing import Any, NamedTuple
 
 from ..world.model import Region, Shaped
 
@@ -83,31 +83,6 @@ class ObjectView(NamedTuple):
     radius: float
 
 
-class NodeView(NamedTuple):
-    """A node of the behavior tree at this tick (read-only).
-
-    Attributes:
-        idx: the node's idx in the tree.
-        task_name: its task name.
-        node_type: "Parallel", "Sequence" or "Action".
-        status: "Idle" (not started), "Running", "Success" or "Failure".
-        started_at: simulated time it started running, seconds (None: not yet).
-        finished_at: simulated time it finished (Success or Failure), seconds (None: not yet).
-        robot_ids: the robots of an action node (empty for composites).
-
-    Example:
-        held = state.node(3).finished_at is not None and state.time - state.node(3).finished_at >= 10
-    """
-
-    idx: int
-    task_name: str
-    node_type: str
-    status: str
-    started_at: float | None
-    finished_at: float | None
-    robot_ids: tuple[int, ...]
-
-
 class CircleView(NamedTuple):
     """A disc: ``center`` (x, y) and ``radius``, metres.
 
@@ -149,6 +124,164 @@ class _Frozen:
 
     def __delattr__(self, name: str) -> None:
         raise read_only(type(self).__name__)
+
+
+_READ_ONLY_MEMORY = "state.node(idx).memory is read-only; dict(...) makes a copy you can change"
+
+
+class FrozenDict(_Frozen, Mapping[str, Any]):
+    """A read-only dict: a JSON object of a node's memory as code sees it (``state.node(i).memory``).
+
+    Reads like a dict (``m["k"]``, ``m.get("k")``, ``in``, ``len``, ``keys()``, ``items()``,
+    ``values()`` as tuples, ``==`` with a dict); nested objects are FrozenDicts and lists are
+    :class:`FrozenList` tuples. It
+    cannot be changed (``m["k"] = 1`` raises TypeError); ``dict(m)`` is a changeable copy, and
+    storing it in ``memory`` stores it as JSON. The contents may be read lazily, on first use.
+
+    Example:
+        goals = state.node(1).memory.get("goals", {})
+    """
+
+    __slots__ = ("_data", "_load")
+
+    def __init__(self, data: dict[str, Any] | None = None,
+                 load: Callable[[], dict[str, Any]] | None = None) -> None:  # fmt: skip
+        put = object.__setattr__
+        put(self, "_data", data if data is not None or load is not None else {})
+        put(self, "_load", load)
+
+    def _items(self) -> dict[str, Any]:
+        data = self._data
+        if data is None:
+            data = self._load()  # type: ignore[misc]
+            object.__setattr__(self, "_data", data)
+            object.__setattr__(self, "_load", None)
+        return data  # type: ignore[no-any-return]
+
+    def __getitem__(self, key: str) -> Any:
+        return self._items()[key]
+
+    def __iter__(self) -> Iterator[str]:
+        return iter(self._items())
+
+    def __len__(self) -> int:
+        return len(self._items())
+
+    def __contains__(self, key: object) -> bool:
+        return key in self._items()
+
+    def __eq__(self, other: object) -> bool:
+        if isinstance(other, FrozenDict):
+            other = other._items()
+        return isinstance(other, dict) and self._items() == other
+
+    def __ne__(self, other: object) -> bool:
+        return not self == other
+
+    __hash__ = None  # type: ignore[assignment]
+
+    def get(self, key: str, default: Any = None) -> Any:
+        """The value of ``key``, or ``default``."""
+        return self._items().get(key, default)
+
+    def keys(self) -> tuple[str, ...]:  # type: ignore[override]
+        """The keys, as a tuple."""
+        return tuple(self._items())
+
+    def values(self) -> tuple[Any, ...]:  # type: ignore[override]
+        """The values, as a tuple."""
+        return tuple(self._items().values())
+
+    def items(self) -> tuple[tuple[str, Any], ...]:  # type: ignore[override]
+        """The (key, value) pairs, as a tuple."""
+        return tuple(self._items().items())
+
+    def __setitem__(self, key: str, value: Any) -> None:
+        raise TypeError(_READ_ONLY_MEMORY)
+
+    def __delitem__(self, key: str) -> None:
+        raise TypeError(_READ_ONLY_MEMORY)
+
+    def __repr__(self) -> str:
+        return repr(self._items())
+
+
+class FrozenList(tuple):  # type: ignore[type-arg]
+    """A JSON list of a node's memory as code reads it: a tuple that also equals the list with
+    the same items (``FrozenList((1, 2)) == [1, 2]``).
+
+    Example:
+        same = state.node(1).memory["goal"] == memory["goal"]
+    """
+
+    __slots__ = ()
+
+    def __eq__(self, other: object) -> bool:
+        if isinstance(other, list):
+            return len(self) == len(other) and all(a == b for a, b in zip(self, other, strict=True))
+        return tuple.__eq__(self, other)
+
+    def __ne__(self, other: object) -> bool:
+        return not self == other
+
+    __hash__ = tuple.__hash__
+
+
+def freeze_json(value: Any) -> Any:
+    """A JSON value no one can change: objects become :class:`FrozenDict`, lists
+    :class:`FrozenList` (tuples).
+
+    Args:
+        value: decoded JSON.
+
+    Returns:
+        The same value, deeply read-only (scalars as they are).
+
+    Example:
+        frozen = freeze_json({"goals": [[1.0, 2.0]]})  # FrozenDict({"goals": ((1.0, 2.0),)})
+    """
+    t = type(value)
+    if t is dict:
+        return FrozenDict({k: freeze_json(v) for k, v in value.items()})
+    if t is list:
+        return FrozenList([freeze_json(v) for v in value])
+    return value
+
+
+EMPTY_MEMORY = FrozenDict()
+"""The memory of a node that has none (not started)."""
+
+
+class NodeView(NamedTuple):
+    """A node of the behavior tree at this tick (read-only).
+
+    Attributes:
+        idx: the node's idx in the tree.
+        task_name: its task name.
+        node_type: "Parallel", "Sequence" or "Action".
+        status: "Idle" (not started), "Running", "Success" or "Failure".
+        started_at: simulated time it started running, seconds (None: not yet).
+        finished_at: simulated time it finished (Success or Failure), seconds (None: not yet).
+        robot_ids: the robots of an action node (empty for composites).
+        points: the node's points, a tuple of (x, y) in metres (empty if it has none).
+        memory: a read-only copy of the node's memory as its units last saved it (also after
+            it finished; {} before it starts): JSON values, lists as tuples, dicts read-only
+            (dict(...)/list(...) make a changeable copy). Writing to it raises TypeError.
+
+    Example:
+        held = state.node(3).finished_at is not None and state.time - state.node(3).finished_at >= 10
+        goals = state.node(1).memory.get("goals", {})
+    """
+
+    idx: int
+    task_name: str
+    node_type: str
+    status: str
+    started_at: float | None
+    finished_at: float | None
+    robot_ids: tuple[int, ...]
+    points: tuple[Point, ...] = ()
+    memory: FrozenDict = EMPTY_MEMORY
 
 
 class ShapeView(_Frozen):

@@ -35,7 +35,7 @@ from .harden import harden
 from .library import build_lib
 from .packlib import pack_namespaces  # noqa: F401  (imported before hardening)
 from .protocol import PROGRESS_SIZE, clean_text, decode, encode, encode_strict, exception_text
-from .snapshot import Scene, StateView
+from .snapshot import NodeData, Scene, StateView, node_group, node_points
 from .units import (
     MAX_MESSAGE_CHARS,
     BudgetExceeded,
@@ -45,6 +45,7 @@ from .units import (
     UnitFault,
     encode_error,
 )
+from .views import freeze_json
 
 with contextlib.suppress(ImportError, RuntimeError, OSError):
     # the seccomp binding must be imported (it runs ldconfig) before the worker is hardened
@@ -101,6 +102,11 @@ class Worker:
         self.units: dict[str, Unit] = {}
         self.memories: dict[str, Memory] = {}
         self.scratch: dict[str, dict[str, Any]] = {}
+        self.kept: dict[str, bytes] = {
+            str(g): encode_strict(m) for g, m in (init.get("kept") or {}).items()
+        }  # the last memory of groups no unit uses any more (a finished node's)
+        self.frozen: dict[str, tuple[bytes, dict[str, Any]]] = {}  # group: (saved, read-only)
+        self.nodes = NodeData(node_points(init.get("node_points")), self.node_memory)
         _warm_up(self.scene)
 
     def handle(self, msg: dict[str, Any]) -> bytes:
@@ -119,13 +125,33 @@ class Worker:
             if unit is not None:
                 self.forget(unit.group)
             return b'{"ok":true}\n'
+        if op == "nodes":
+            self.nodes.points = node_points(msg["points"])
+            return b'{"ok":true}\n'
         return encode({"error": {"error": "protocol", "message": f"unknown op {op!r}"}})
 
-    def forget(self, group: str) -> None:
-        """Drop a memory group once no unit uses it."""
+    def forget(self, group: str, keep: bool = True) -> None:
+        """Drop a memory group once no unit uses it; with ``keep`` its last saved state stays
+        readable as its node's memory (``state.node(idx).memory``)."""
         if not any(u.group == group for u in self.units.values()):
-            self.memories.pop(group, None)
+            memory = self.memories.pop(group, None)
             self.scratch.pop(group, None)
+            if keep and memory is not None:
+                self.kept[group] = memory.saved
+
+    def node_memory(self, idx: int) -> dict[str, Any]:
+        """The read-only contents of node ``idx``'s memory as last saved ({} if it has none);
+        made once per saved state and shared (nothing in it can be changed)."""
+        group = node_group(idx)
+        memory = self.memories.get(group)
+        saved = memory.saved if memory is not None else self.kept.get(group, b"{}")
+        hit = self.frozen.get(group)
+        if hit is not None and (hit[0] is saved or hit[0] == saved):
+            return hit[1]
+        data = decode(saved)
+        frozen = {str(k): freeze_json(v) for k, v in data.items()} if type(data) is dict else {}
+        self.frozen[group] = (saved, frozen)
+        return frozen
 
     def dry(self, msg: dict[str, Any]) -> bytes:
         """A trial call on a copy of the group's memory; the real memory never changes. An
@@ -133,7 +159,7 @@ class Worker:
         its group until the next tick (a finished unit tried after its execute sees what execute
         stored); a condition trial starts from that copy and keeps nothing."""
         unit = self.units[msg["id"]]
-        state = StateView(self.scene, msg["state"])
+        state = StateView(self.scene, msg["state"], self.nodes)
         base = None if unit.kind == "execute" else self.scratch.get(unit.group)
         memory = decode(unit.memory.saved if base is None else encode_strict(base))
         self.progress.mark(0)
@@ -157,7 +183,7 @@ class Worker:
         a share per remaining call); a call stopped by this limit fails with error "budget". A
         unit's first call has the setup budget instead, whatever the tick has used."""
         self.scratch.clear()
-        state = StateView(self.scene, msg["state"])
+        state = StateView(self.scene, msg["state"], self.nodes)
         calls = msg["calls"]
         budget = self.tick_budget_s
         share = budget / max(len(calls), 1)
@@ -201,7 +227,8 @@ class Worker:
         old = self.units.pop(unit_id, None)
         if old is not None:
             self.forget(old.group)
-        if group not in self.memories:
+        created = group not in self.memories
+        if created:
             self.memories[group] = Memory(dict(msg.get("memory") or {}))
         self.progress.mark(0)
         try:
@@ -220,7 +247,9 @@ class Worker:
         finally:
             self.progress.mark(-1)
             if unit_id not in self.units:
-                self.forget(group)
+                self.forget(group, keep=not created)
+        if created:
+            self.kept.pop(group, None)  # the node runs again: its old memory is gone
         return b'{"ok":true}\n'
 
 
