@@ -252,6 +252,29 @@ def test_unknown_ids_and_points_outside_the_arena() -> None:
     ]
 
 
+def test_hold_and_trace_path_actions() -> None:
+    data = composite(
+        "Sequence",
+        1,
+        "m",
+        action(2, "stay", [0, 1], action_type="Hold"),
+        action(3, "stay there", [2], action_type="hold", points=[[1, 1]]),
+        action(4, "draw", [3], action_type="trace-path", points=[[1, 1], [2, 2], [3, 1]]),
+        action(5, "short", [4], action_type="trace path", points=[[1, 1]]),
+        action(6, "nobody", [], action_type="hold"),
+    )
+    tree = tree_from_data(data)
+    kinds = ["hold", "hold", "trace_path", "trace_path", "hold"]
+    assert [n.action_type for n in tree.actions()] == kinds
+    assert tree_problems(data) == [
+        "node 5 (task 'short'): a trace_path action needs at least 2 points: the path, in order "
+        "(it has 1)",
+        "node 6 (task 'nobody'): an action needs robot_ids: the robots it controls",
+    ]
+    schema = json.dumps(tree_json_schema())
+    assert '"hold"' in schema and '"trace_path"' in schema
+
+
 def test_many_bad_ids_or_points_of_one_action_are_one_problem_each_kind() -> None:
     many = action(
         2,

@@ -8,7 +8,8 @@ import inspect
 import pytest
 
 from lan2cb.behaviors import knowledge_base
-from lan2cb.behaviors.knowledge import SUBLIBRARIES, public_members
+from lan2cb.behaviors.knowledge import SUBLIBRARIES, knowledge_base_compact, public_members
+from lan2cb.bt import ACTION_TYPES
 
 MEMBERS = [
     (modname, name, obj)
@@ -54,3 +55,12 @@ def test_shield_guarantees_are_explained() -> None:
     kb = knowledge_base()
     assert "safety shield" in kb.lower()
     assert "forbidden" in kb
+
+
+def test_every_action_type_says_which_lib_calls_implement_it() -> None:
+    compact = knowledge_base_compact()
+    intro = compact.split("## lib.goals:", 1)[1].split("\n")[1]
+    for kind in ACTION_TYPES:
+        assert f"{kind}: " in intro, kind
+    assert "hold: lib.commands.hold()" in intro
+    assert "trace_path: lib.commands.follow_path with the node's points in order" in intro

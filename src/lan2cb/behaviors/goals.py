@@ -3,6 +3,12 @@ metres; pair them with robots using ``lib.alloc`` and drive there with ``lib.mot
 
 Shapes the library does not provide (spirals, zigzags, letters, custom curves) are built by the caller
 from points and passed to :func:`shape_formation` or to waypoint commands.
+
+Action types and the calls that implement them: visit_points: :func:`visit_points` (or a
+formation), ``lib.alloc``, ``lib.commands.go_to``; follow_targets: :func:`follow_targets` every
+step, then ``go_to``; herd: :func:`herd` every step, then ``go_to``; hold: ``lib.commands.hold()``
+(with the node's points: ``go_to`` them, then ``hold``); trace_path: ``lib.commands.follow_path``
+with the node's points in order (``state.node(idx).points``).
 """
 
 from __future__ import annotations
@@ -226,10 +232,14 @@ def gather(center: Sequence[float], n: int, spacing: float) -> list[Point]:
 
 
 def surround_region(region: Shaped, n: int, standoff: float = 0.5) -> list[Point]:
-    """``n`` points evenly spaced around a region, ``standoff`` metres outside its boundary.
+    """``n`` points evenly spaced around a region, ``standoff`` metres outside its boundary; on a
+    polygon at equal distances along the perimeter (not at corners or side midpoints),
+    counter-clockwise from its first corner (with a standoff: along the outline offset outward,
+    corners rounded).
 
     Use it to enclose or surround a region (or a circle of given radius around a point, by passing a
-    region-like object).
+    region-like object). The points fall on corners only where the spacing does; on a circle they
+    are evenly spaced on the circle of radius + standoff.
 
     Args:
         region: the region to surround (``state.region(id)``).
@@ -296,12 +306,13 @@ def follow_targets(
     target_velocities: Sequence[Sequence[float]] | None = None,
     offsets: Sequence[Sequence[float]] | None = None,
 ) -> list[Point]:
-    """Goals that keep robots near moving targets.
+    """Goals that keep robots near moving targets: per target ``robots_per_target`` goals evenly
+    spaced on a circle of radius ``standoff``, the first directly behind it (opposite its velocity
+    with ``target_velocities``, else on its -x side), the others counter-clockwise after it (two
+    per target: one behind, one in front).
 
-    By default each target gets ``robots_per_target`` goals evenly spaced on a circle of radius
-    ``standoff`` around it; with ``target_velocities`` the first goal sits right behind the target's
-    direction of motion. With ``offsets`` (one (dx, dy) per target) each target gets exactly one goal at
-    target + offset instead.
+    A target standing still (speed under 1e-6 m/s) counts as having no velocity. With ``offsets``
+    (one (dx, dy) per target) each target gets exactly one goal at target + offset instead.
 
     Args:
         target_positions: current target positions, (x, y) in metres (``state.object(id).position``).

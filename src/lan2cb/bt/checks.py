@@ -312,8 +312,9 @@ def check_tree(tree: Node, world: World | None = None) -> list[Problem]:
     """Every problem of a behavior tree, on its own and (if given) against ``world``.
 
     Rules: unique ``idx``; actions have an ``action_type`` and no children; composites have
-    children and no action fields; actions name at least one robot, only robots, objects and
-    regions of the world, each once, and points inside the arena; no robot is used by two
+    children and no action fields; actions name at least one robot (a ``hold`` too; its points,
+    where to hold, are optional), a ``trace_path`` at least 2 points (its path), only robots,
+    objects and regions of the world, each once, and points inside the arena; no robot is used by two
     unfinished actions that can run at the same time (different branches of a ``Parallel``; two
     steps of a ``Sequence`` are fine; one problem per shared robot, however many actions share
     it). Finished actions are ignored by the concurrency rule.
@@ -333,6 +334,14 @@ def check_tree(tree: Node, world: World | None = None) -> list[Problem]:
         if node.is_action and not node.robot_ids:
             problems.append(
                 Problem(node.label, "an action needs robot_ids: the robots it controls")
+            )
+        if node.action_type == "trace_path" and len(node.points) < 2:
+            problems.append(
+                Problem(
+                    node.label,
+                    "a trace_path action needs at least 2 points: the path, in order "
+                    f"(it has {len(node.points)})",
+                )
             )
         if world is not None and node.is_action:
             problems += _world_problems(node, world)

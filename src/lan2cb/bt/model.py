@@ -100,11 +100,14 @@ and range texts; validated as the plain list of ids."""
 
 NodeType = Literal["Parallel", "Sequence", "Action"]
 Status = Literal["Idle", "Running", "Success", "Failure"]
-ActionType = Literal["visit_points", "follow_targets", "herd"]
+ActionType = Literal["visit_points", "follow_targets", "herd", "hold", "trace_path"]
 
 NODE_TYPES: tuple[str, ...] = ("Parallel", "Sequence", "Action")
 STATUSES: tuple[str, ...] = ("Idle", "Running", "Success", "Failure")
-ACTION_TYPES: tuple[str, ...] = ("visit_points", "follow_targets", "herd")
+ACTION_TYPES: tuple[str, ...] = ("visit_points", "follow_targets", "herd", "hold", "trace_path")
+"""What an action does: visit points, follow moving targets, herd objects, hold (stay where the
+robots are, or at the node's points, until the finish condition) or trace a path (follow the
+node's points in order)."""
 FINISHED: frozenset[str] = frozenset({"Success", "Failure"})
 """The statuses of a finished node."""
 
@@ -159,7 +162,8 @@ class Node(BaseModel):
         finish_condition: condition for task completion.
         hints: hints or suggestions for the code generator.
         children: child nodes (empty for actions).
-        action_type: actions only: ``visit_points`` | ``follow_targets`` | ``herd``.
+        action_type: actions only: ``visit_points`` | ``follow_targets`` | ``herd`` | ``hold``
+            (stay, or at ``points``) | ``trace_path`` (follow ``points`` in order).
         robot_ids: actions only: ids of the robots this action controls.
         object_ids: actions only: ids of the objects it concerns.
         region_ids: actions only: ids of the regions it concerns.
@@ -194,7 +198,10 @@ class Node(BaseModel):
     action_type: ActionType | None = Field(
         default=None,
         validate_default=True,
-        description="Action nodes only: visit_points | follow_targets | herd.",
+        description=(
+            "Action nodes only: visit_points | follow_targets | herd | hold (stay where they "
+            "are, or at points) | trace_path (follow points in order as a path)."
+        ),
     )
     robot_ids: IdList = Field(
         default_factory=list, description="Action nodes only: ids of the robots it controls."
