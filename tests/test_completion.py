@@ -358,3 +358,53 @@ def test_points_and_finished_memories_survive_a_worker_restart(world: World) -> 
         assert box.restarts == 1 and box.pid != first and out["hog"].error == "Timeout"
         assert out["node2.finished"].value is True  # run again in the new worker
         assert box.tick(state, ["node2.finished"])["node2.finished"].value is True
+
+
+# execute goes to A, and once command_done says A is reached, to B; it notes what command_done
+# said on its first step, its second step and the step after it returned B
+SWITCH = """
+def execute(state, lib, memory):
+    done = state.robot(0).command_done
+    step = memory.get("step", 0)
+    memory["step"] = step + 1
+    phase = memory.get("phase", 0)
+    if step == 0:
+        memory["first"] = done
+    elif step == 1:
+        memory["second"] = done
+    if phase == 0 and step > 0 and done:
+        memory["phase"] = phase = 1
+        memory["switch_saw"] = done
+    elif phase == 1 and "after" not in memory:
+        memory["after"] = done
+    return {0: lib.commands.go_to((1.3, 1.0) if phase == 0 else (1.3, 1.3), speed=0.5)}
+"""
+SWITCH_FINISHED = """
+def finished(state, memory):
+    return memory.get("phase") == 1 and "after" in memory and state.robot(0).command_done
+"""
+# the mission unit reads node 1's memory after the node finished
+SWITCH_MISSION = """
+def mission_finished(state, memory):
+    n = state.node(1)
+    m = n.memory
+    return (n.status == "Success" and m["first"] is False and m["second"] is False
+            and m["switch_saw"] is True and m["after"] is False)
+"""
+
+
+def test_command_done_describes_the_command_in_force_at_the_step(
+    world: World, tmp_path: Path
+) -> None:
+    """command_done is False on a node's first step (it has not commanded the robot yet) and on
+    the step after execute returns a new command; on the step execute returns it, the state still
+    describes the previous command (here: True, A reached)."""
+    tree = {**one_node_tree()}
+    tree["children"] = [{**tree["children"][0], "robot_ids": [0]}]
+    plan = Plan(tree_from_data(tree))
+    plan.add(Unit("node1.execute", "execute", SWITCH, 1))
+    plan.add(Unit("node1.finished", "finished", SWITCH_FINISHED, 1))
+    plan.add(Unit("mission_finished", "mission_finished", SWITCH_MISSION))
+    mission = Mission(id="switch", description="test", world=world, limits={"max_time": 20.0})
+    _, record = execute(mission, plan, tmp_path, gif=False)
+    assert record["mission_finished"] and record["faults"] == 0

@@ -351,3 +351,19 @@ def test_situation_now_of_a_large_team_is_compact() -> None:
     assert "state.robot(id).position" in text
     small = {"time": 0.0, "robots": [{"id": 0, "position": [1.0, 2.0]}]}
     assert describe_now(world, small).splitlines()[1] == "robot positions now: 0@(1, 2)"
+
+
+def test_forbidden_regions_say_so_in_their_line() -> None:
+    """A region with ``forbidden: true`` is marked FORBIDDEN on its line (and only such a one)."""
+    checked = 0
+    for f in _mission_files():
+        world = load_mission(f).world
+        lines = {
+            int(m.group(1)): line
+            for line in describe_world(world).splitlines()
+            if (m := re.match(r"region (\d+)\b", line))
+        }
+        for r in world.regions:
+            assert ("FORBIDDEN" in lines[r.id]) == r.forbidden, (f.parent.name, lines[r.id])
+            checked += r.forbidden
+    assert checked > 0
