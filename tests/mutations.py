@@ -27,6 +27,10 @@ exceptions, wrong function names or missing units, content as a list of parts, `
 huge), unicode junk (bidi controls, lone surrogates, NUL bytes), prose around JSON, and the API key
 echoed.
 
+The runs write code per batch of ready actions (``--code ready``, the paper's call order, on which
+the slots are defined); the default whole-tree mode calls the same code stage, once
+(``tests/test_code_modes.py``).
+
 Run some mutations alone, printing the console, the requests served and any traceback::
 
     .venv/bin/python tests/mutations.py tree/all_success code/
@@ -390,7 +394,7 @@ class Case:
         args = ["run", str(DATASET / self.mission), "--out", str(out), "--no-gif",
                 "--model", "openai/gpt-4.1", "--base-url", base_url,
                 "--max-time", f"{MAX_TIME[self.mission]:g}", "--max-wall", "30",
-                "--max-repairs", str(self.max_repairs)]  # fmt: skip
+                "--max-repairs", str(self.max_repairs), "--code", "ready"]  # fmt: skip
         return [*args, "--faithful"] if self.faithful else args
 
 

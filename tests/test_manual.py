@@ -197,7 +197,8 @@ def _reference_answer(reference: Path) -> Callable[[dict], str]:
 
     def answer(data: dict) -> str:
         messages = tuple(Message(m["role"], m["content"]) for m in data["messages"])
-        return scripted.complete(Request(data["stage"], messages)).text
+        meta = data.get("meta") or {}  # code is served unit by unit (meta["units"])
+        return scripted.complete(Request(data["stage"], messages, meta=meta)).text
 
     return answer
 

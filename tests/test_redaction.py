@@ -219,8 +219,9 @@ def test_a_key_only_the_provider_knows_is_redacted_too(
         provider = make_provider("openai/gpt-4.1", base_url=fake.base_url, timeout_s=10,
                                  sleep=lambda _s: None, env={"OPENAI_API_KEY": key})  # fmt: skip
         out = tmp_path / "run"
+        # per-batch code calls: the script's slots are defined on that call order
         _, record = run_mission(load_mission(mut.DATASET / mut.MAIN), provider, out, gif=False,
-                                options=PipelineOptions())  # fmt: skip
+                                options=PipelineOptions(code="ready"))  # fmt: skip
     assert record["mission_finished"] is True
     assert _leaks(out, key) == []
     assert REDACTED in (out / "plan" / "bt.json").read_text()

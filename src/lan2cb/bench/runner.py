@@ -22,18 +22,22 @@ from ..runtime.stopping import StopRequest
 
 @dataclass(frozen=True)
 class Config:
-    """One configuration: model (None = each mission's reference responses), template, faithful."""
+    """One configuration: model (None = each mission's reference responses), template, faithful,
+    and when code is written (``code``: ``"tree"``, or ``"ready"``, the paper's per-batch calls)."""
 
     model: str | None
     template: bool
     faithful: bool = False
     base_url: str | None = None
+    code: str = "tree"
 
     @property
     def name(self) -> str:
         model = (self.model or "reference").replace("/", "_")
-        return f"{model}-{'template' if self.template else 'no-template'}" + (
-            "-faithful" if self.faithful else ""
+        return (
+            f"{model}-{'template' if self.template else 'no-template'}"
+            + ("-faithful" if self.faithful else "")
+            + ("-ready" if self.code == "ready" else "")
         )
 
 
@@ -126,7 +130,9 @@ def run_job(job: Job) -> dict[str, Any]:
         mission,
         provider,
         job.out,
-        options=PipelineOptions(template=job.config.template, faithful=job.config.faithful),
+        options=PipelineOptions(
+            template=job.config.template, faithful=job.config.faithful, code=job.config.code
+        ),  # type: ignore[arg-type]
         oracle=oracle if oracle.is_file() else None,
         gif=True,
         max_wall=job.max_wall,
@@ -152,6 +158,7 @@ def summary(job: Job) -> dict[str, Any]:
         "model": job.config.model or "reference",
         "template": job.config.template,
         "faithful": job.config.faithful,
+        "code": job.config.code,
         "run": job.run,
         "success": bool(record.get("success")) and not record.get("fault_decided"),
         "verdict": verdict,

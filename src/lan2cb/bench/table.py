@@ -20,6 +20,7 @@ def _entry(records: list[dict[str, Any]]) -> dict[str, Any]:
         "success_rate": round(mean(1.0 if r.get("success") else 0.0 for r in records), 4),
         "input_tokens_k": round(mean(r.get("input_tokens", 0) for r in records) / 1000, 3),
         "output_tokens_k": round(mean(r.get("output_tokens", 0) for r in records) / 1000, 3),
+        "calls": round(mean(r.get("calls", 0) for r in records), 2),
         "cost_usd": None if any(c is None for c in costs) else round(mean(costs), 5),
         # output tokens per error, as in the paper (None when no run made an error)
         "tokens_per_error": round(output / errors, 1) if errors else None,
@@ -36,6 +37,7 @@ def aggregate(records: list[dict[str, Any]]) -> dict[str, Any]:
     entries = []
     for config, recs in sorted(by_config.items()):
         meta = {k: recs[0].get(k) for k in ("model", "template", "faithful")}
+        meta["code"] = recs[0].get("code", "tree")
         for cat in CATEGORIES:
             subset = [r for r in recs if r.get("category") == cat]
             if subset:
@@ -56,20 +58,28 @@ def render_markdown(bench: dict[str, Any], title: str = "") -> str:
     """``bench.md``: Table I per configuration model, per-mission rows and failure reasons."""
     lines = [f"# {title}" if title else "# Benchmark", ""]
     lines += [
-        "| Mission Category | Model | W/ Template | Faithful | Avg. Success Rate | Avg. Input Tokens (10^3) "
-        "| Avg. Output Tokens (10^3) | Avg. Cost ($) | Avg. Tokens / Err (10^3) | Runs |",
-        "|---|---|---|---|---|---|---|---|---|---|",
+        "| Mission Category | Model | W/ Template | Faithful | Code | Avg. Success Rate "
+        "| Avg. Input Tokens (10^3) | Avg. Output Tokens (10^3) | Avg. Calls | Avg. Cost ($) "
+        "| Avg. Tokens / Err (10^3) | Runs |",
+        "|---|---|---|---|---|---|---|---|---|---|---|---|",
     ]
     order = {c: i for i, c in enumerate((*CATEGORIES, "overall"))}
     for e in sorted(
         bench["entries"],
-        key=lambda e: (order[e["category"]], e["model"] or "", not e["template"], e["faithful"]),
+        key=lambda e: (
+            order[e["category"]],
+            e["model"] or "",
+            not e["template"],
+            e["faithful"],
+            e.get("code", "tree") != "tree",
+        ),
     ):
         tpe = None if e["tokens_per_error"] is None else e["tokens_per_error"] / 1000
         lines.append(
             f"| {CATEGORY_NAMES[e['category']]} | {e['model']} | {'yes' if e['template'] else 'no'} | "
-            f"{'yes' if e['faithful'] else 'no'} | {_fmt(e['success_rate'])} | {_fmt(e['input_tokens_k'])} | "
-            f"{_fmt(e['output_tokens_k'])} | {_fmt(e['cost_usd'], 3)} | {_fmt(tpe)} | {e['runs']} |"
+            f"{'yes' if e['faithful'] else 'no'} | {e.get('code', 'tree')} | {_fmt(e['success_rate'])} | "
+            f"{_fmt(e['input_tokens_k'])} | {_fmt(e['output_tokens_k'])} | {_fmt(e.get('calls'), 1)} | "
+            f"{_fmt(e['cost_usd'], 3)} | {_fmt(tpe)} | {e['runs']} |"
         )
     lines += [
         "",

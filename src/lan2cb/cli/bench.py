@@ -26,6 +26,7 @@ from .common import (
     _stop_signals,
     _wall_limit,
     app,
+    check_code_mode,
     check_llm_timeout,
     check_packs,
     fail_bad_input,
@@ -56,6 +57,15 @@ def bench(
         str, typer.Option(help="Expert template: both (the paper's ablation), on or off.")
     ] = "both",
     faithful: Annotated[str, typer.Option(help="LLM bookkeeping: off, on or both.")] = "off",
+    code: Annotated[
+        str,
+        typer.Option(
+            "--code",
+            metavar="tree|ready|both",
+            help="When code is written: tree (every action in one call), ready (one call per "
+            "batch of ready actions, the paper) or both (to compare them).",
+        ),
+    ] = "tree",
     jobs: Annotated[int, typer.Option(min=1, help="Runs in parallel processes.")] = 1,
     out: Annotated[
         Path, typer.Option(help="Output folder (rerunning skips finished runs).")
@@ -86,6 +96,7 @@ def bench(
 
     try:
         check_llm_timeout(llm_timeout)
+        check_code_mode(code, both=True)
     except Lan2cbError as exc:
         raise fail_bad_input(exc) from None
     choices = {"both": (True, False), "on": (True,), "off": (False,)}
@@ -108,9 +119,9 @@ def bench(
     try:
         missions = discover(dataset, only=[t for o in only or [] for t in o.split(",")])
         chosen = model or None
-        configs = [
-            Config(chosen, t, f, base_url) for t in choices[template] for f in choices[faithful]
-        ]
+        modes = ("tree", "ready") if code == "both" else (code,)
+        configs = [Config(chosen, t, f, base_url, c) for t in choices[template]
+                   for f in choices[faithful] for c in modes]  # fmt: skip
         job_list = plan_jobs(missions, configs, runs, out, _wall_limit(max_wall, manual=False),
                              llm_timeout=llm_timeout, packs=tuple(check_packs(pack)))  # fmt: skip
         ctx.with_resource(RunLock(out, "benchmark"))  # one benchmark per output folder at a time

@@ -231,6 +231,15 @@ def check_llm_timeout(value: float) -> None:
         raise Lan2cbError(f"--llm-timeout must be more than 0 seconds, got {value:g}")
 
 
+def check_code_mode(value: str, both: bool = False) -> None:
+    """Refuse a ``--code`` that is not a code mode (``both`` too, for bench)."""
+    from ..planner.codegen import CODE_MODES
+
+    allowed = (*CODE_MODES, "both") if both else CODE_MODES
+    if value not in allowed:
+        raise Lan2cbError(f"--code takes {' or '.join(allowed)}, got {value!r}")
+
+
 PACK_HELP = (
     "A behavior pack (a .py file, a package folder or a module name) whose members units call as "
     "lib.<pack>.<member>; repeatable. Added to the mission's packs: and the installed ones."

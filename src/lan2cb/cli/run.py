@@ -34,6 +34,7 @@ from .common import (
     _stop_signals,
     _wall_limit,
     app,
+    check_code_mode,
     check_llm_timeout,
     check_packs,
     fail_bad_input,
@@ -79,6 +80,15 @@ def run(
     faithful: Annotated[
         bool, typer.Option(help="Let the LLM select ready nodes and update statuses (the paper).")
     ] = False,
+    code: Annotated[
+        str,
+        typer.Option(
+            "--code",
+            metavar="tree|ready",
+            help="When code is written: tree = every action in one call after the tree is built; "
+            "ready = the actions that become ready, one call per batch (the paper).",
+        ),
+    ] = "tree",
     plan_only: Annotated[
         bool,
         typer.Option("--plan", help="Run the folder's hand-written plan/ even if an LLM is set."),
@@ -150,6 +160,7 @@ def run(
         if base_url is not None and (model or configured_model()) is None:
             raise Lan2cbError(_BASE_URL_NEEDS_MODEL)
         check_llm_timeout(llm_timeout)
+        check_code_mode(code)
         if max_time is not None and not max_time > 0:
             raise Lan2cbError(f"--max-time must be more than 0 seconds, got {max_time:g}")
         rerun = _rerun(mission, world, console)
@@ -159,6 +170,7 @@ def run(
             meta, root = load_mission(rerun.mission_file), rerun.source
             template = template if _given(ctx, "template") else rerun.template
             faithful = faithful if _given(ctx, "faithful") else rerun.faithful
+            code = code if _given(ctx, "code") else rerun.code
             max_repairs = max_repairs if _given(ctx, "max_repairs") else rerun.max_repairs
             plan_only = plan_only or (rerun.plan and not model and root is not None)
         else:
@@ -213,8 +225,9 @@ def run(
                         "write the reply to NNN.reply.txt (Ctrl-C ends the run)",
                         markup=False,
                     )
-            options = PipelineOptions(template=template, faithful=faithful, max_repairs=max_repairs,
-                                      max_calls=max_calls, max_cost=max_cost)  # fmt: skip
+            options = PipelineOptions(template=template, faithful=faithful, code=code,  # type: ignore[arg-type]
+                                      max_repairs=max_repairs, max_calls=max_calls,
+                                      max_cost=max_cost)  # fmt: skip
             wall = _wall_limit(max_wall, manual=provider.model == "manual")
             runner = lambda tick: run_mission(  # noqa: E731
                 meta, provider, target, options=options, oracle=oracle, seed=seed, gif=gif,

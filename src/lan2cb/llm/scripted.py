@@ -19,7 +19,13 @@ Format (human-editable YAML)::
 
 Each stage has its own queue, in file order: ``complete(request)`` serves the next unserved
 response of ``request.stage``, whatever the order of the stages in between. When a stage has no
-more responses it raises :class:`~lan2cb.errors.ScriptExhausted`. Usage is estimated from the
+more responses it raises :class:`~lan2cb.errors.ScriptExhausted`.
+
+Code is served unit by unit: a request whose ``meta["units"]`` lists the units it wants
+(``[[idx, kind], ...]``, idx None for ``mission_finished``) gets, for each, the first block
+(``# node <idx> <kind>``, :mod:`.codeblocks`) of its stage's responses not served yet, in file order,
+all in one reply. So one script serves both code modes: a whole-tree call takes the blocks of
+several responses, a per-batch call those of one; a response is used up once all its blocks are. Usage is estimated from the
 request's messages and the response text (``estimated=True``); latency is 0. Scripted calls cost 0.
 """
 
@@ -36,6 +42,7 @@ import yaml
 
 from ..errors import Problem, ScriptExhausted, ValidationError
 from .base import Request, Response
+from .codeblocks import code_blocks, join_blocks
 from .usage import estimate_usage
 
 __all__ = ["ScriptedProvider", "load_script"]
@@ -222,7 +229,8 @@ class ScriptedProvider:
                     model=self.model,
                     stage=request.stage,
                 )
-            text = queue.popleft()
+            wanted = request.meta.get("units")
+            text = queue.popleft() if wanted is None else _take_units(queue, wanted)
             self.served[request.stage] = served + 1
         return Response(
             text=text,
@@ -232,3 +240,27 @@ class ScriptedProvider:
             stage=request.stage,
             finish_reason="stop",
         )
+
+
+def _take_units(queue: deque[str], wanted: list) -> str:
+    """A reply of the first unserved block of each wanted ``[idx, kind]`` in ``queue``'s
+    responses (file order); those blocks are removed from their responses, and a response left
+    without any is dropped (one that never held a block is kept as it is)."""
+    entries = [(text, code_blocks(text)) for text in queue]
+    taken = []
+    used: set[int] = set()
+    for node, kind in wanted:
+        for i, (_, blocks) in enumerate(entries):
+            found = next((b for b in blocks if b.kind == kind and (b.node == node or kind == "mission_finished")), None)  # fmt: skip
+            if found is not None:
+                blocks.remove(found)
+                taken.append(found)
+                used.add(i)
+                break
+    queue.clear()
+    for i, (text, blocks) in enumerate(entries):
+        if i not in used:
+            queue.append(text)
+        elif blocks:
+            queue.append(join_blocks(blocks))
+    return join_blocks(taken)

@@ -1,5 +1,9 @@
 """Code generation: the mission-finish unit once, and the execute / trigger / finished units of the
-actions that become ready. Every unit passes the gate and a dry run on the current state in the
+actions. In the default mode (``"tree"``) one call writes the units of every action of the tree
+and the mission unit, right after the tree is built; later calls write only the actions a replan
+adds or changes (matched by what they are: :func:`node_fingerprint`). The paper's mode
+(``"ready"``) writes the units of the actions that become ready, one call per batch. Every unit
+passes the gate and a dry run on the current state in the
 sandbox before it is deployed; a failure goes back to the LLM (gate message or traceback), with a
 bounded number of repairs, and counts as an error. A reply cut off at the output limit is not used
 (one error, and a repair asking for a shorter reply); when the repairs are spent, the message keeps
@@ -11,9 +15,8 @@ a time budget of the dry run, or missing from the reply."""
 from __future__ import annotations
 
 import json
-import re
 from dataclasses import dataclass
-from typing import Any
+from typing import Any, Literal
 
 from ..behaviors.commands import LARGE_TEAM
 from ..behaviors.knowledge import knowledge_base_compact
@@ -21,6 +24,7 @@ from ..bt import Node, render_text
 from ..bt.render import compact_ids
 from ..errors import Lan2cbError
 from ..llm import Message, Request
+from ..llm.codeblocks import code_blocks
 from ..prompts import describe_now, state_reference
 from ..runtime.plan import MISSION_UNIT, Unit, unit_id
 from ..sandbox import GateError, Sandbox
@@ -37,11 +41,6 @@ from .dialogue import (
     is_truncated,
 )
 
-_BLOCK = re.compile(r"```[ \t]*(?:python|py)?[ \t]*\r?\n(.*?)```", re.DOTALL | re.IGNORECASE)
-_HEADER = re.compile(
-    r"^\s*#\s*node\s+(\d+)\s+(execute|trigger|finished)\b", re.IGNORECASE | re.MULTILINE
-)
-_DEF = re.compile(r"^def\s+(execute|trigger|finished|mission_finished)\s*\(", re.MULTILINE)
 KIND_ORDER = ("execute", "trigger", "finished", "mission_finished")
 NODE_FIELDS = ("idx", "action_type", "robot_ids", "object_ids", "region_ids", "points")
 """The fields of a node brief; its task name, constraints, trigger, finish condition and hints are
@@ -50,6 +49,23 @@ range texts (``"robot_ids": "0-999"``, :func:`~lan2cb.bt.render.compact_ids`), a
 
 ID_FIELDS = ("robot_ids", "object_ids", "region_ids")
 """The id lists of a node brief."""
+
+
+CodeMode = Literal["tree", "ready"]
+"""When code is written: ``"tree"`` (every action of the tree in one call, the default) or
+``"ready"`` (the actions that become ready, one call per batch, as in the paper)."""
+
+CODE_MODES: tuple[CodeMode, ...] = ("tree", "ready")
+
+FINGERPRINT_SKIP = frozenset({"idx", "status", "children"})
+"""Node fields that do not change what a node's code must do."""
+
+
+def node_fingerprint(node: Node) -> str:
+    """What an action is, as text: every field but idx, status and children. Units written for
+    a node serve a later node with the same idx and fingerprint (a replan that kept it)."""
+    data = node.to_data()
+    return json.dumps({k: v for k, v in data.items() if k not in FINGERPRINT_SKIP}, sort_keys=True)
 
 
 MAX_CAUSE_CHARS = 300
@@ -76,33 +92,9 @@ class Failure:
         return bool(self.text)
 
 
-@dataclass(frozen=True)
-class Block:
-    """One code block of a reply: the node and kind it claims, and its source."""
-
-    node: int | None
-    kind: str
-    source: str
-
-
 def _one_line(text: str) -> str:
     """``text`` with every run of whitespace (newlines too) as one space."""
     return " ".join(text.split())
-
-
-def code_blocks(text: str) -> list[Block]:
-    """The fenced Python blocks of a reply (or the whole reply when it has none), each with the
-    kind its ``def`` names and the node its ``# node <idx> <kind>`` header names."""
-    bodies = [m.group(1) for m in _BLOCK.finditer(text)] or [text]
-    blocks = []
-    for body in bodies:
-        found = _DEF.search(body)
-        if found is None:
-            continue
-        header = _HEADER.search(body)
-        node = int(header.group(1)) if header else None
-        blocks.append(Block(node, found.group(1), body.strip() + "\n"))
-    return blocks
 
 
 def node_brief(node: Node) -> str:
@@ -136,6 +128,7 @@ class CodeGenerator:
         world_text: the compact world description.
         sandbox: where units are gated, loaded and dry-run.
         world: the scene (for the situation mid-mission); None leaves it out of prompts.
+        mode: when code is written (:data:`CodeMode`).
     """
 
     def __init__(
@@ -145,13 +138,19 @@ class CodeGenerator:
         world_text: str,
         sandbox: Sandbox,
         world: World | None = None,
+        mode: CodeMode = "tree",
     ) -> None:
+        if mode not in CODE_MODES:
+            raise Lan2cbError(f"code mode must be one of {', '.join(CODE_MODES)}, got {mode!r}")
+        self.mode: CodeMode = mode
+        self._written: dict[int, tuple[str, list[Unit]]] = {}  # idx -> (fingerprint, units)
         self.dialogue = dialogue
         self.mission_text = mission_text
         self.world_text = world_text
         self.sandbox = sandbox
         self.world = world
         self.mission_written = False
+        self._mission: list[Unit] = []  # the mission unit until the call after it was written
         # the stable part of every code prompt, byte-identical across the calls of a run (servers
         # with prefix caching reuse it): contract, allowed Python, state reference, library
         common = {"state_reference": state_reference(), "allowed_python": allowed_python(),
@@ -213,8 +212,36 @@ class CodeGenerator:
 
     # -- action units -------------------------------------------------------------------------
     def units_for(self, tree: Node, nodes: list[Node], state: dict[str, Any]) -> list[Unit]:
-        """Execute, trigger (when the node has a trigger) and finished units for ``nodes``; in the
-        first call also the mission-finish unit (one call fewer per mission)."""
+        """Execute, trigger (when the node has a trigger) and finished units for ``nodes``, which
+        start now; in the first call also the mission-finish unit (one call fewer per mission).
+
+        In ``"tree"`` mode a node whose units were written before (same idx and
+        :func:`node_fingerprint`) costs no call; otherwise one call writes the units of every
+        unfinished action of ``tree`` still without them. Units of the nodes that do not start
+        now are gated and dry-run on ``state`` too, then unloaded until their node starts."""
+        if self.mode == "ready":
+            todo = list(nodes)
+        else:
+            todo = [n for n in tree.iter_nodes() if n.is_action and n.status in ("Idle", "Running")
+                    and not self._has_units(n)]  # fmt: skip
+            listed = {n.idx for n in todo}
+            todo += [n for n in nodes if not self._has_units(n) and n.idx not in listed]
+        if todo:
+            self._write(tree, todo, state)
+            starting = {n.idx for n in nodes}
+            for node in todo:
+                if node.idx not in starting:  # checked; loaded again when the node starts
+                    for unit in self._written[node.idx][1]:
+                        self.sandbox.unload(unit.unit_id)
+        mission, self._mission = self._mission, []
+        return [u for n in nodes for u in self._written[n.idx][1]] + mission
+
+    def _has_units(self, node: Node) -> bool:
+        written = self._written.get(node.idx)
+        return written is not None and written[0] == node_fingerprint(node)
+
+    def _write(self, tree: Node, nodes: list[Node], state: dict[str, Any]) -> None:
+        """One code call for ``nodes`` (and the mission unit in the first call)."""
         wanted: list[tuple[int | None, str, list[int] | None]] = []
         with_mission = not self.mission_written
         if with_mission:
@@ -233,12 +260,16 @@ class CodeGenerator:
             ranges=has_ranges(nodes),
             now=self.now(state),
             mission_unit=with_mission,
+            whole_tree=self.mode == "tree",
         )
-        units = self._generate(
-            "code", self.system, user, wanted, state, meta={"nodes": [n.idx for n in nodes]}
-        )
+        meta = {"nodes": [n.idx for n in nodes], "mode": self.mode,
+                "units": [[n, k] for n, k, _ in wanted]}  # fmt: skip
+        units = self._generate("code", self.system, user, wanted, state, meta=meta)
         self.mission_written = True
-        return list(units.values())
+        self._mission = [units[MISSION_UNIT]] if MISSION_UNIT in units else []
+        for node in nodes:
+            own = [u for u in units.values() if u.node == node.idx]
+            self._written[node.idx] = (node_fingerprint(node), own)
 
     def now(self, state: dict[str, Any]) -> str:
         """The situation for nodes that start mid-mission ("" at the start)."""

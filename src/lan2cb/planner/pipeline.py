@@ -35,7 +35,7 @@ from ..runtime.session import SessionLog
 from ..runtime.stopping import StopRequest, stop_on_signals
 from ..sandbox import Sandbox
 from .analysis import MissionAnalyst
-from .codegen import CodeGenerator
+from .codegen import CodeGenerator, CodeMode
 from .dialogue import Dialogue, PlannerStats
 from .faithful import FaithfulBookkeeper
 from .replanner import LLMReplanner
@@ -43,10 +43,12 @@ from .replanner import LLMReplanner
 
 @dataclass
 class PipelineOptions:
-    """How the pipeline runs: template on/off, faithful bookkeeping, repairs, budget."""
+    """How the pipeline runs: template on/off, faithful bookkeeping, when code is written
+    (:data:`~.codegen.CodeMode`), repairs, budget."""
 
     template: bool = True
     faithful: bool = False
+    code: CodeMode = "tree"
     max_repairs: int = 2
     max_calls: int | None = None
     max_cost: float | None = None
@@ -103,7 +105,7 @@ def _setup(mission: Mission, provider: Provider, options: PipelineOptions, meter
                       standardised=analysis.standardised, assumptions=analysis.assumptions)  # fmt: skip
             found.extend(analysis.assumptions)
             codegen = CodeGenerator(dialogue, analysis.mission_text, analyst.world_text, sandbox,
-                                    world=mission.world)  # fmt: skip
+                                    world=mission.world, mode=options.code)  # fmt: skip
             plan = Plan(analysis.tree)
         except BudgetExceeded as exc:
             raise SetupFailed("budget", str(exc)) from None
@@ -192,12 +194,14 @@ def run_mission(
         record["model"] = provider.model
         record["template"] = opts.template
         record["faithful"] = opts.faithful
+        record["code"] = opts.code
         record["llm"] = llm_summary(provider, meter, stats)
         record["assumptions"] = list(assumptions)
         apply_oracle(oracle, outcome, record, out)
 
     config = {"mode": "llm", "model": provider.model, "template": opts.template,
-              "faithful": opts.faithful, "max_repairs": opts.max_repairs}  # fmt: skip
+              "faithful": opts.faithful, "code": opts.code,
+              "max_repairs": opts.max_repairs}  # fmt: skip
     with stop_on_signals(stop) as active:
         return execute(
             mission, _setup(mission, provider, opts, meter, stats, seed, assumptions, active),
@@ -222,6 +226,7 @@ def replay_llm_run(
     options = PipelineOptions(
         template=config.get("template", True),
         faithful=config.get("faithful", False),
+        code=config.get("code", "ready"),  # runs recorded before the whole-tree mode
         max_repairs=config.get("max_repairs", 2),
     )
     from ..mission import load_mission

@@ -33,7 +33,8 @@ class Rerun:
         model: the model to use when none is given (None: the reference responses, or the
             configured model when the source is gone).
         plan: the recorded run ran the hand-written plan.
-        template, faithful, max_repairs: the recorded pipeline options.
+        template, faithful, code, max_repairs: the recorded pipeline options (``code``: when
+            code was written, ``"ready"`` for runs recorded before the whole-tree mode).
         notes: lines to show (where the mission comes from, what is missing).
     """
 
@@ -45,6 +46,7 @@ class Rerun:
     plan: bool
     template: bool = True
     faithful: bool = False
+    code: str = "tree"
     max_repairs: int = 2
     notes: list[str] = field(default_factory=list)
 
@@ -104,6 +106,7 @@ def load_rerun(run_dir: str | Path) -> Rerun:
         plan=plan,
         template=bool(config.get("template", record.get("template", True))),
         faithful=bool(config.get("faithful", record.get("faithful", False))),
+        code=str(config.get("code", record.get("code", "ready"))),
         max_repairs=int(config.get("max_repairs", 2)),
     )
     how = "its hand-written plan" if plan else (rerun.model or "its reference responses")
