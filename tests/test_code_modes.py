@@ -84,7 +84,9 @@ def test_after_a_replan_only_new_nodes_are_coded(tmp_path: Path) -> None:
     events = list(read_session(tmp_path / "run" / "session.jsonl"))
     replan = next(e for e in events if e["event"] == "replan")
     before = {n["idx"] for n in _walk(next(e for e in events if e["event"] == "run_start")["tree"])}
-    assert set(calls[1]["request"]["meta"]["nodes"]).isdisjoint(before)  # no old node is written again
+    assert set(calls[1]["request"]["meta"]["nodes"]).isdisjoint(
+        before
+    )  # no old node is written again
     new = {n["idx"] for n in _walk(replan["tree"]) if n["node_type"] == "Action"} - before
     assert set(calls[1]["request"]["meta"]["nodes"]) == new
 
