@@ -1,10 +1,12 @@
-"""LLM tokens and calls per mission and per stage on the reference sessions, default versus
-``--faithful`` (the paper's LLM-driven bookkeeping).
+"""LLM tokens and calls per mission and per stage on the reference sessions, in three modes:
+``default`` (whole-tree code, ``--code tree``), ``ready`` (one code call per batch of ready
+actions, the paper's ``--code ready``) and ``faithful`` (whole-tree code with the paper's
+LLM-driven bookkeeping, ``--faithful``).
 
 Prints one line per mission and mode, one per stage and mode, and a summary per mode:
-``mode=<m> missions=<n> avg_calls=<x> avg_input_tokens=<x> avg_output_tokens=<x>`` with the target
-ratio for the default mode (target: at most 20,000 input tokens per mission on average; the paper
-reports about 48,700 with GPT-4.1). Counts are lan2cb's own tokenizer counts (o200k) of the exact
+``mode=<m> missions=<n> avg_calls=<x> avg_input_tokens=<x> avg_output_tokens=<x> ...
+cache_share=<x>`` with the target ratio for the default mode (target: at most 16,000 input tokens
+per mission on average; the paper reports about 48,700 with GPT-4.1). Counts are lan2cb's own tokenizer counts (o200k) of the exact
 prompts and reference responses. Run: ``.venv/bin/python bench/tokens.py [MISSION_DIR ...]``.
 
 Input tokens are also split into ``cached_input_tokens`` / ``uncached_input_tokens``: what a server
@@ -26,7 +28,7 @@ from lan2cb.mission import load_mission
 from lan2cb.planner.pipeline import PipelineOptions, run_mission
 
 DATASET = Path(__file__).resolve().parent.parent / "data" / "missions"
-TARGET_INPUT_TOKENS = 20_000
+TARGET_INPUT_TOKENS = 16_000
 
 
 KEYS = ("calls", "input_tokens", "output_tokens", "cached_input_tokens", "uncached_input_tokens")
@@ -51,15 +53,15 @@ def add_cache_split(llm: dict, run_dir: Path, model: str) -> dict:
     return llm
 
 
-def measure(folder: Path, faithful: bool, tmp: Path) -> dict:
+MODES = {"default": PipelineOptions(), "ready": PipelineOptions(code="ready"),
+         "faithful": PipelineOptions(faithful=True)}  # fmt: skip
+
+
+def measure(folder: Path, mode: str, tmp: Path) -> dict:
     mission = load_mission(folder)
-    out = tmp / f"{folder.name}-{'faithful' if faithful else 'default'}"
+    out = tmp / f"{folder.name}-{mode}"
     _, record = run_mission(
-        mission,
-        ScriptedProvider(folder / "reference.yaml"),
-        out,
-        options=PipelineOptions(faithful=faithful),
-        gif=False,
+        mission, ScriptedProvider(folder / "reference.yaml"), out, options=MODES[mode], gif=False
     )
     return add_cache_split(record["llm"], out, record["model"])
 
@@ -69,11 +71,11 @@ def main(argv: list[str]) -> None:
         p for p in DATASET.iterdir() if (p / "reference.yaml").is_file()
     )
     with tempfile.TemporaryDirectory() as tmp:
-        for mode, faithful in (("default", False), ("faithful", True)):
+        for mode in MODES:
             totals: dict[str, float] = defaultdict(float)
             stages: dict[str, dict[str, float]] = defaultdict(lambda: defaultdict(float))
             for folder in folders:
-                llm = measure(folder, faithful, Path(tmp))
+                llm = measure(folder, mode, Path(tmp))
                 print(f"mission={folder.name} mode={mode} calls={llm['calls']} "
                       f"input_tokens={llm['input_tokens']} output_tokens={llm['output_tokens']} "
                       f"cached_input_tokens={llm['cached_input_tokens']} "
@@ -93,7 +95,8 @@ def main(argv: list[str]) -> None:
             line = (f"mode={mode} missions={n} avg_calls={totals['calls'] / n:.2f} "
                     f"avg_input_tokens={avg_in:.0f} avg_output_tokens={totals['output_tokens'] / n:.0f} "
                     f"avg_cached_input_tokens={totals['cached_input_tokens'] / n:.0f} "
-                    f"avg_uncached_input_tokens={totals['uncached_input_tokens'] / n:.0f}")  # fmt: skip
+                    f"avg_uncached_input_tokens={totals['uncached_input_tokens'] / n:.0f} "
+                    f"cache_share={totals['cached_input_tokens'] / max(1, totals['input_tokens']):.2f}")  # fmt: skip
             if mode == "default":
                 line += f" target_input_tokens={TARGET_INPUT_TOKENS} ratio={avg_in / TARGET_INPUT_TOKENS:.2f}"
             print(line)

@@ -110,7 +110,7 @@ def test_bench_tokens_reports_cached_and_uncached(capsys: pytest.CaptureFixture[
     module.main([str(ROOT / "data" / "missions" / "A01_visit_gather_enclose")])
     lines = capsys.readouterr().out.splitlines()
     missions = [ln for ln in lines if ln.startswith("mission=")]
-    assert len(missions) == 2  # default and faithful
+    assert len(missions) == 3  # default (whole tree), ready (per batch) and faithful
     for line in missions:
         f = dict(re.findall(r"(\w+)=(\S+)", line))
         assert int(f["cached_input_tokens"]) + int(f["uncached_input_tokens"]) == int(
@@ -122,3 +122,8 @@ def test_bench_tokens_reports_cached_and_uncached(capsys: pytest.CaptureFixture[
         "avg_cached_input_tokens=" in ln and "avg_uncached_input_tokens=" in ln for ln in summary
     )
     assert "target_input_tokens=" in summary[0]
+    assert all(
+        0 <= float(dict(re.findall(r"(\w+)=(\S+)", ln))["cache_share"]) <= 1 for ln in summary
+    )
+    calls = {dict(re.findall(r"(\w+)=(\S+)", ln))["mode"]: ln for ln in missions}
+    assert " calls=4 " in calls["default"] and " calls=5 " in calls["ready"]
