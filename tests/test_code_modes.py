@@ -115,6 +115,13 @@ def test_a_later_nodes_unit_that_fails_on_the_start_state_is_repaired(tmp_path: 
     ]
     assert [(e["unit"], e["cause"]) for e in rejected] == [(f"node{last}.finished", "dry_run")]
     assert "ZeroDivisionError" in rejected[0]["reason"]
+    # the repair repeats the failing node's accepted units and the failing one, not the answer
+    repair = _code_requests(tmp_path / "run")[1]["request"]["messages"]
+    answer, feedback = repair[-2]["content"], repair[-1]["content"]
+    assert answer.endswith("they are not repeated here)")
+    assert f"# node {last} execute" in answer and "def finished" not in answer
+    assert [b.node for b in code_blocks(answer)] == [last]
+    assert "return 1 / 0" in feedback and "ZeroDivisionError" in feedback
 
 
 def test_the_scripted_provider_serves_code_unit_by_unit() -> None:

@@ -392,7 +392,7 @@ def test_the_prompts_say_id_lists_may_be_ranges() -> None:
     book = PromptBook()
     deps_prompt = book.render("dependencies", world="W", mission="M")
     assert 'Long id lists may be range texts ("robots": "0-499").' in deps_prompt
-    tree_prompt = book.render("tree", world="W", mission="M", dependencies="{}", finished="")
+    tree_prompt = book.render("tree", world="W", mission="M", dependencies="{}", replan=False)
     assert 'long id lists may be range texts ("robot_ids": "0-499")' in tree_prompt
 
 

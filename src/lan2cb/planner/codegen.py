@@ -24,7 +24,7 @@ from ..bt import Node, render_text
 from ..bt.render import compact_ids
 from ..errors import Lan2cbError
 from ..llm import Message, Request
-from ..llm.codeblocks import code_blocks
+from ..llm.codeblocks import Block, code_blocks, join_blocks
 from ..prompts import describe_now, state_reference
 from ..runtime.plan import MISSION_UNIT, Unit, unit_id
 from ..sandbox import GateError, Sandbox
@@ -372,5 +372,32 @@ class CodeGenerator:
                     separator="\n\n",
                     noun="failing units (fix the ones above first)",
                 )
-            history += [Message("assistant", text), Message("user", feedback)]
+            answer = text if cut else _kept_context(blocks, good, bad, single)
+            history += [Message("assistant", answer), Message("user", feedback)]
         raise Lan2cbError("unreachable")
+
+
+ACCEPTED_NOTE = "# (the other units of this answer were accepted; they are not repeated here)"
+"""The end of a repair's shortened copy of the model's answer."""
+
+
+def _kept_context(
+    blocks: list[Block], good: dict[str, Unit], bad: dict[str, Any], single: int | None
+) -> str:
+    """What a repair request repeats of the model's answer: the accepted units of the nodes that
+    still have a failing unit (their context: what execute stores, what finished reads), not the
+    whole answer; the failing units themselves are in the repair text, with their causes."""
+    failing = {_node_of(uid) for uid in bad}
+    kept = []
+    for block in blocks:
+        node = None if block.kind == "mission_finished" else block.node
+        node = single if node is None and block.kind != "mission_finished" else node
+        if node in failing and unit_id(node, block.kind) in good:  # type: ignore[arg-type]
+            kept.append(block)
+    return join_blocks(kept) + ACCEPTED_NOTE if kept else ACCEPTED_NOTE
+
+
+def _node_of(uid: str) -> int | None:
+    """The node idx of a unit id (``node3.execute`` -> 3; the mission unit -> None)."""
+    head, _, kind = uid.partition(".")
+    return int(head.removeprefix("node")) if kind else None
