@@ -46,6 +46,8 @@ QUICK: dict[str, list[str]] = {
         "test_bt_semantics.py",
         "test_id_ranges.py",
         "test_bt.py::test_round_trip_json_file_and_schema",
+        "test_bt.py::test_hold_and_trace_path_actions",
+        "test_replan_reconcile.py",
         "test_bt.py::test_many_bad_ids_or_points_of_one_action_are_one_problem_each_kind",
     ],
     "llm": [
@@ -64,6 +66,8 @@ QUICK: dict[str, list[str]] = {
     ],
     "prompts, planner": [
         "test_replies.py",
+        "test_code_modes.py::test_the_whole_tree_is_coded_in_one_call",
+        "test_code_modes.py::test_the_scripted_provider_serves_code_unit_by_unit",
         "test_completion.py::test_allowed_python_in_the_prompt_comes_from_the_gate",
         "test_completion.py::test_units_of_one_node_share_memory_and_other_nodes_do_not",
         "test_mutations.py::test_the_mutations_are_deterministic",
