@@ -684,3 +684,87 @@ def test_a_run_with_a_hostile_unit_goes_on_and_writes_its_result_and_report(tmp_
     result = json.loads((tmp_path / "run" / "result.json").read_text())
     assert result["faults"] == 2 and result["final_statuses"]["3"] == "Failure"
     assert (tmp_path / "run" / "report.html").is_file()
+
+
+# -- memory survives a worker the others did not kill -----------------------------------------
+
+COUNT_EXECUTE = """
+def execute(state, lib, memory):
+    memory["ticks"] = memory.get("ticks", 0) + 1
+    memory["seen"] = memory.get("seen", []) + [state.time]
+    return {}
+"""
+COUNT_FINISHED = """
+def finished(state, memory):
+    memory["checked"] = memory.get("checked", 0) + 1
+    return False
+"""
+COUNT_MISSION = """
+def mission_finished(state, memory):
+    memory["ticks"] = memory.get("ticks", 0) + 1
+    return False
+"""
+KILLERS = {
+    # a C-level loop the soft budget cannot interrupt: killed at the hard deadline
+    "hang": "    any(iter(int, 1))\n",
+    # hashing a very deep tuple recurses in C until the worker's stack overflows
+    "deep_hash": "    t = ()\n    for i in range(300000):\n        t = (t,)\n    s = {t}\n",
+    # orjson cannot allocate the memory's JSON under the worker's memory limit
+    "memory_json": "    n = 2000 * 1000\n    memory['x'] = ['x' * 500] * n\n",
+}
+
+
+@pytest.mark.parametrize("how", sorted(KILLERS))
+def test_memory_survives_a_worker_another_unit_killed(world: World, how: str) -> None:
+    """A unit that kills the worker (a C hang, a crash, an allocation failure) costs itself
+    only: every other unit resumes with its memory as of its last call."""
+    body = textwrap.indent(KILLERS[how], "    ")
+    killer = f"def trigger(state, memory):\n    if state.time >= 2:\n{body}    return False\n"
+    with Sandbox(world, call_budget_s=0.25) as box:
+        box.load("node1.execute", "execute", COUNT_EXECUTE, robot_ids=[0], memory_group="node1")
+        box.load("node1.finished", "finished", COUNT_FINISHED, memory_group="node1")
+        box.load("node2.trigger", "trigger", killer, memory_group="node2")
+        box.load("mission", "mission_finished", COUNT_MISSION)
+        calls = ["node1.execute", "node2.trigger", "node1.finished", "mission"]
+        for t in range(5):
+            out = box.tick({**STATE, "time": float(t)}, calls)
+            assert out["node1.execute"].ok and out["mission"].ok, out
+        assert box.restarts >= 1, "the killer did not kill the worker"
+        assert box.is_disabled("node2.trigger")
+        assert [f.unit_id for f in box.faults] == ["node2.trigger"]
+        assert box.memory("node1.execute") == {
+            "ticks": 5, "seen": [0.0, 1.0, 2.0, 3.0, 4.0], "checked": 5,
+        }  # fmt: skip
+        assert box.memory("mission") == {"ticks": 5}
+
+
+BIG_MEMORY = """
+def trigger(state, memory):
+    memory["x"] = "a" * 990000 + str(state.time)
+    return False
+"""
+
+
+def test_a_tick_over_the_reply_size_blames_only_the_units_over_their_share(world: World) -> None:
+    """70 units each store 990 KB (within a unit's 1 MB cap): the tick's reply would pass the
+    64 MiB a reply may hold. The units over their fair share of it are refused; the honest units
+    and the mission unit of the same tick are not blamed."""
+    with Sandbox(world, call_budget_s=0.25) as box:
+        big = [f"big{i}.trigger" for i in range(70)]
+        for uid in big:
+            box.load(uid, "trigger", BIG_MEMORY)
+        box.load("healthy", "execute", HEALTHY, robot_ids=[0])
+        box.load("mission", "mission_finished", COUNT_MISSION)
+        calls = ["healthy", *big, "mission"]
+        out = box.tick(STATE, calls)
+        assert box.restarts == 0
+        _healthy_ok(out["healthy"])
+        assert out["mission"].ok
+        refused = [u for u in big if not out[u].ok]
+        assert refused == big
+        assert all(out[u].error == "bad_return" and "share" in out[u].message for u in big)
+        assert not box.is_disabled("healthy") and not box.is_disabled("mission")
+        assert box.memory("mission") == {"ticks": 1}
+        out = box.tick(STATE, calls)
+        _healthy_ok(out["healthy"])
+        assert out["mission"].ok and box.memory("mission") == {"ticks": 2}

@@ -27,8 +27,13 @@ down without making them late. Each limit has a wall-clock backstop
   tick_deadline_s``) without the progress board moving, and a whole tick at most
   ``tick_deadline_s + 2.5 * tick_budget_s`` (plus that for each first call) whatever the board
   says; past it the worker is killed and a new one started. The unit that was running is disabled (a
-  "Timeout"); the other units are reloaded with the memory of their last :meth:`Sandbox.memory`
-  fetch (or empty memory: memory changed since is lost) and the rest of the tick is run again.
+  "Timeout"); the other units are reloaded with their memory as of their last call (each tick's
+  reply reports the memories its calls changed, and the host keeps them) and the rest of the tick
+  is run again.
+
+Sizes are per unit: a unit's result and its memory may each be about 1 MB; when the results and
+changed memories of one tick would pass what one reply may hold, the worker refuses only the calls
+over their fair share of it (:func:`.worker.fit_reply`), never a unit within it.
 
 A reply that breaks the protocol (not JSON, wrong shape, too long, a second line, a line while a
 call is running) is a fault of the worker too ("protocol"): it is killed and restarted, and the
@@ -62,6 +67,7 @@ from .results import (
     check_load_reply,
     check_memory_reply,
     check_ok_reply,
+    check_tick_memory,
     check_tick_reply,
 )
 
@@ -348,11 +354,13 @@ class Sandbox:
             try:
                 reply = proc.request(data, deadline, stall)
                 entries, times = check_tick_reply(reply, len(pending))
+                memory = check_tick_memory(reply, {units[u].group for u in pending})
             except (WorkerStalled, ChannelError) as exc:
                 self._stopped(exc, pending, results, cpu.read() - proc.started_cpu)
                 proc = self._worker()
                 continue
             spent = cpu.read() - proc.started_cpu
+            self._keep_memory(pending, memory)
             self._account(pending, entries, times, spent, results, set(fresh))
             break
         return {unit_id: results[unit_id] for unit_id in calls}
@@ -570,6 +578,18 @@ class Sandbox:
             results[unit_id] = self._hard_fault(unit_id, stop)
         pending[:] = [u for u in pending if u not in results]
         self._respawn()
+
+    def _keep_memory(self, pending: list[str], memory: dict[str, dict[str, Any]]) -> None:
+        """Keep the memories a tick changed (its reply reports them): a restarted worker gets
+        every unit's memory as of its last call, so a crash costs the guilty unit only."""
+        units = self._units
+        if memory:  # every unit of a changed group (not all of them were called)
+            for record in units.values():
+                changed = memory.get(record.group)
+                if changed is not None:
+                    record.memory = changed
+        for unit_id in pending:
+            units[unit_id].ran = False  # the host's copy is current
 
     def _account(self, pending: list[str], entries: list[Any], times: list[float],
                  spent: float, results: dict[str, CallResult],

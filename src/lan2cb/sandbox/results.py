@@ -150,7 +150,7 @@ def check_tick_reply(reply: Any, n: int) -> tuple[list[Any], list[float]]:
     Example:
         entries, times = check_tick_reply({"results": [{"ok": True}], "times": [1e-5]}, 1)
     """
-    if type(reply) is not dict or len(reply) != 2:
+    if type(reply) is not dict or len(reply) != (3 if "memory" in reply else 2):
         raise ChannelError(f"a tick reply must be {{results, times}}, got {short(reply, 100)}")
     entries, times = reply.get("results"), reply.get("times")
     if type(entries) is not list or type(times) is not list:
@@ -202,6 +202,32 @@ def check_ok_reply(reply: Any) -> None:
     """
     if not (type(reply) is dict and len(reply) == 1 and reply.get("ok") is True):
         raise ChannelError(f"expected {{ok: true}}, got {short(reply, 100)}")
+
+
+def check_tick_memory(reply: dict[str, Any], groups: set[str]) -> dict[str, dict[str, Any]]:
+    """The memories a tick reply reports (``"memory": {group: {...}}``, the groups whose memory
+    a call of the tick changed), after :func:`check_tick_reply` accepted the reply.
+
+    Args:
+        reply: the decoded tick reply.
+        groups: the memory groups of the tick's calls (no other group may be reported).
+
+    Raises:
+        ChannelError: memory that is not a mapping of the calls' groups to JSON objects.
+
+    Example:
+        memory = check_tick_memory({"results": [], "times": [], "memory": {"node1": {}}}, {"node1"})
+    """
+    memory = reply.get("memory")
+    if memory is None:
+        return {}
+    if type(memory) is not dict:
+        raise ChannelError(f"a tick reply's memory must be an object, got {short(memory, 100)}")
+    for group, value in memory.items():
+        if group not in groups or type(value) is not dict:
+            raise ChannelError(f"a tick reply reports memory {short(group, 60)} of no call, or "
+                               f"not an object: {short(value, 60)}")  # fmt: skip
+    return memory
 
 
 def check_memory_reply(reply: Any) -> dict[str, Any]:

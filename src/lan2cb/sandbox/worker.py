@@ -34,7 +34,15 @@ from .gate import GateError
 from .harden import harden
 from .library import build_lib
 from .packlib import pack_namespaces  # noqa: F401  (imported before hardening)
-from .protocol import PROGRESS_SIZE, clean_text, decode, encode, encode_strict, exception_text
+from .protocol import (
+    MAX_MESSAGE_BYTES,
+    PROGRESS_SIZE,
+    clean_text,
+    decode,
+    encode,
+    encode_strict,
+    exception_text,
+)
 from .snapshot import NodeData, Scene, StateView, node_group, node_points
 from .units import (
     MAX_MESSAGE_CHARS,
@@ -106,6 +114,7 @@ class Worker:
             str(g): encode_strict(m) for g, m in (init.get("kept") or {}).items()
         }  # the last memory of groups no unit uses any more (a finished node's)
         self.frozen: dict[str, tuple[bytes, dict[str, Any]]] = {}  # group: (saved, read-only)
+        self.sent: dict[str, bytes] = {}  # group: the saved memory the host has
         self.nodes = NodeData(node_points(init.get("node_points")), self.node_memory)
         _warm_up(self.scene)
 
@@ -218,8 +227,31 @@ class Worker:
         finally:
             self.timer.end_batch()
             self.progress.mark(-1)
-        return (b'{"results":[' + b",".join(parts) + b'],"times":' + encode_strict(times)
+        memory = self._changed_memory(calls)
+        for group in fit_reply(parts, memory, [units.get(u) for u in calls]):
+            self.sent.pop(group, None)  # not sent after all: sent again once it fits
+        tail = b""
+        if memory:
+            tail = b',"memory":{' + b",".join(
+                encode_strict(g) + b":" + saved for g, saved in memory.items()) + b"}"  # fmt: skip
+        return (b'{"results":[' + b",".join(parts) + b'],"times":' + encode_strict(times) + tail
                 + b"}\n")  # fmt: skip
+
+    def _changed_memory(self, calls: list[str]) -> dict[str, bytes]:
+        """The saved memory of each group a call of this tick changed (what the host keeps, so
+        a restarted worker resumes every unit from its last call), in call order."""
+        changed: dict[str, bytes] = {}
+        sent = self.sent
+        for unit_id in calls:
+            unit = self.units.get(unit_id)
+            if unit is None or unit.group in changed:
+                continue
+            saved = unit.memory.saved
+            last = sent.get(unit.group)
+            if last is not saved and last != saved:
+                changed[unit.group] = saved
+                sent[unit.group] = saved
+        return changed
 
     def load(self, msg: dict[str, Any]) -> bytes:
         unit_id, kind = str(msg["id"]), str(msg["kind"])
@@ -230,6 +262,7 @@ class Worker:
         created = group not in self.memories
         if created:
             self.memories[group] = Memory(dict(msg.get("memory") or {}))
+            self.sent[group] = self.memories[group].saved
         self.progress.mark(0)
         try:
             unit = Unit(unit_id, kind, str(msg["source"]), self.memories[group], self.timer,
@@ -251,6 +284,51 @@ class Worker:
         if created:
             self.kept.pop(group, None)  # the node runs again: its old memory is gone
         return b'{"ok":true}\n'
+
+
+REPLY_BYTES = MAX_MESSAGE_BYTES - 1024 * 1024
+"""Most bytes the results and memories of one tick may take together (the host refuses a longer
+line; the margin holds the times and the framing)."""
+
+
+def fit_reply(parts: list[bytes], memory: dict[str, bytes], units: list[Unit | None]) -> list[str]:
+    """Keep a tick's reply within :data:`REPLY_BYTES`, blaming only the units that pushed it
+    over: when the results and changed memories of the ``n`` calls pass it, every call whose
+    result plus its group's changed memory is over ``REPLY_BYTES / n`` gets an error entry
+    instead (and its memory is not sent), so a unit within its fair share is never refused.
+
+    Args:
+        parts: each call's entry (JSON bytes), replaced in place.
+        memory: each changed group's saved memory, entries dropped in place.
+        units: the unit of each call (None: unknown).
+
+    Returns:
+        The groups whose memory was dropped from the reply.
+    """
+    owner: dict[str, int] = {}  # a changed memory counts against the group's last call
+    for i, unit in enumerate(units):
+        if unit is not None and unit.group in memory:
+            owner[unit.group] = i
+    cost = [len(p) for p in parts]
+    for group, i in owner.items():
+        cost[i] += len(memory[group])
+    dropped: list[str] = []
+    if sum(cost) <= REPLY_BYTES:
+        return dropped
+    fair = REPLY_BYTES // max(len(parts), 1)
+    for i, unit in enumerate(units):
+        if cost[i] <= fair:
+            continue
+        parts[i] = encode_error({
+            "error": "bad_return", "line": None, "traceback": "",
+            "message": f"this tick's results passed {REPLY_BYTES} bytes in all, and this call's "
+                       f"result and memory took {cost[i]} bytes, more than its share of "
+                       f"{fair} bytes (all units' results of one tick must fit in one reply)",
+        })  # fmt: skip
+        if unit is not None and owner.get(unit.group) == i:
+            memory.pop(unit.group, None)
+            dropped.append(unit.group)
+    return dropped
 
 
 def _warm_up(scene: Scene) -> None:
