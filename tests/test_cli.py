@@ -283,3 +283,56 @@ def test_fault_lines_are_bounded() -> None:
     assert lines[0].startswith("fault: node0.execute at 0.50 s: KeyError: xxx")
     assert lines[0].endswith("...; node 0 failed") and len(lines[0]) < 320
     assert len(faults[0].to_data()["message"]) < 1100  # result.json keeps a bounded message
+
+
+# ---------------------------------------------------------------- terminal-unsafe text is escaped
+
+NASTY = "\x1b[2Jboom\x07\u202e"
+NASTY_SHOWN = r"\x1b[2Jboom\x07\u202e"
+RAW_CONTROLS = ("\x1b", "\x07", "\u202e", "\x00", "\x9b")
+
+
+def test_terminal_safe_escapes_controls_and_keeps_text() -> None:
+    from lan2cb.textsafe import terminal_safe
+
+    assert terminal_safe(NASTY) == NASTY_SHOWN
+    assert terminal_safe("a\x00b\x7f\x9b\u2066\u2028\ufeff\U000e0041") == (
+        r"a\x00b\x7f\x9b\u2066\u2028\ufeff\U000e0041"
+    )
+    kept = "line 1\n\tcafé — 東京 👩\u200d💻 C:\\path\\x1b"  # text, emoji, backslashes: as they are
+    assert terminal_safe(kept) == kept
+    assert terminal_safe(terminal_safe(NASTY)) == NASTY_SHOWN  # escaping twice changes nothing
+
+
+def test_a_unit_error_with_terminal_controls_is_shown_escaped(
+    tmp_path: Path, world_data: dict
+) -> None:
+    # the unit's source holds Python escapes; the message it raises holds the raw controls
+    execute = f'def execute(state, lib, memory):\n    raise ValueError("{NASTY_SHOWN}")\n'
+    folder = _fault_mission(tmp_path / "mission", world_data, execute)
+    out = tmp_path / "run"
+    result = runner.invoke(app, ["run", str(folder), "--plan", "--no-gif", "--out", str(out)])
+    assert result.exit_code == 1, result.output
+    for raw in RAW_CONTROLS:
+        assert raw not in result.output
+    lines = result.output.splitlines()
+    live = [x for x in lines if x.startswith("node 1 failed at ")]
+    fault = [x.strip() for x in lines if x.strip().startswith("fault: ")]
+    assert len(live) == 1 and f"ValueError: {NASTY_SHOWN} (line 2)" in live[0]
+    assert len(fault) == 1 and f"ValueError: {NASTY_SHOWN} (line 2)" in fault[0]
+    html = (out / "report.html").read_text(encoding="utf-8")
+    for raw in RAW_CONTROLS:
+        assert raw not in html
+    assert f"ValueError: {NASTY_SHOWN}" in html
+    events = [json.loads(x) for x in (out / "session.jsonl").read_text().splitlines()]
+    assert [e["message"] for e in events if e["event"] == "fault"] == [NASTY]  # the exact text
+    record = json.loads((out / "result.json").read_text())
+    assert record["fault_list"][0]["message"] == f"{NASTY} (line 2)"
+
+
+def test_bad_input_lines_are_terminal_safe(tmp_path: Path) -> None:
+    bad = tmp_path / "evil\x1b[31m\u202e.yaml"
+    result = runner.invoke(app, ["validate", str(bad)])
+    assert result.exit_code == 2
+    assert "\x1b" not in result.stderr and "\u202e" not in result.stderr
+    assert r"evil\x1b[31m\u202e.yaml: file not found" in result.stderr

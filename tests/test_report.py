@@ -169,6 +169,32 @@ def test_untrusted_text_is_escaped(run_dir: Path, tmp_path: Path) -> None:
         assert shown in text
 
 
+def test_report_has_no_raw_terminal_controls(run_dir: Path, tmp_path: Path) -> None:
+    """``cat report.html`` must not drive the terminal: controls from units and LLM text (and a
+    unit saved with Windows line ends) are written as visible escapes."""
+    bad = tmp_path / "bad"
+    shutil.copytree(run_dir, bad)
+    unit = next((bad / "plan").glob("*.py"))
+    unit.write_bytes(unit.read_text().replace("\n", "\r\n").encode() + b"# \x1b]0;t\x07\r\n")
+    events = list(read_session(bad / "session.jsonl"))
+    for event in events:
+        if event["event"] == "llm":
+            event["response"]["text"] += "\x1b[2J\u202eevil\x00"
+    events.append({"event": "error", "reason": "bad\x9b", "message": "\u2066x\x1b[31m"})
+    (bad / "session.jsonl").write_text("".join(json.dumps(e) + "\n" for e in events))
+    html = write_report(bad).read_text(encoding="utf-8")
+    raw = sorted(
+        {
+            hex(ord(c))
+            for c in html
+            if c not in "\n\t" and (ord(c) < 32 or 0x7F <= ord(c) <= 0x9F or c in "\u202e\u2066")
+        }
+    )
+    assert raw == []
+    for shown in (r"\x1b[2J\u202eevil\x00", r"bad\x9b: \u2066x\x1b[31m", r"# \x1b]0;t\x07"):
+        assert shown in html
+
+
 def test_static_picture_without_gif(run_dir: Path, tmp_path: Path) -> None:
     copy = tmp_path / "nogif"
     shutil.copytree(run_dir, copy)

@@ -17,8 +17,9 @@ from typer.testing import CliRunner
 
 from lan2cb.cli import app
 from lan2cb.errors import ValidationError
-from lan2cb.runtime.plan import load_plan
+from lan2cb.runtime.plan import MAX_TREE_CHARS, load_plan
 from lan2cb.runtime.session import SessionLog, read_session
+from lan2cb.sandbox.gate import MAX_SOURCE_CHARS
 from lan2cb.sim import Trajectory
 
 EXAMPLES = Path(__file__).resolve().parent.parent / "examples" / "plans"
@@ -192,6 +193,76 @@ def test_run_without_plan_or_llm_is_bad_input(
     assert result.exit_code == 2
     assert "no LLM configured (--model, LAN2CB_MODEL or OPENAI_API_KEY)" in result.stderr
     assert "no reference.yaml to replay" in result.stderr
+
+
+# -- a plan file that cannot be used is one line, never a traceback -----------------------------
+
+
+def _write_bad(path: Path, how: str) -> None:
+    """Make ``path`` (a unit file or bt.json) unusable: ``how`` is bytes, folder, empty or huge."""
+    path.unlink()
+    if how == "bytes":
+        path.write_bytes(b'{"idx": 0}\n# caf\xe9 \xff\n')  # Latin-1, not UTF-8: line 2
+    elif how == "folder":
+        path.mkdir()
+    elif how == "empty":
+        path.write_bytes(b"")
+    else:
+        path.write_text("#" * (5 * 1_000_000) + "\n")  # past both caps, by far
+
+
+BAD_PLAN_FILES = {  # (file in plan/, how it is broken) -> the reason printed
+    ("node2_execute.py", "bytes"): "not UTF-8 text (byte 0xe9 at line 2, byte offset 16)",
+    ("node2_execute.py", "folder"): "is a folder, not a file",
+    ("node2_execute.py", "empty"): "the file is empty",
+    ("node2_execute.py", "huge"): f"too long (more than {4 * MAX_SOURCE_CHARS} bytes; "
+    f"at most {MAX_SOURCE_CHARS} characters)",
+    ("bt.json", "bytes"): "not UTF-8 text (byte 0xe9 at line 2, byte offset 16)",
+    ("bt.json", "folder"): "is a folder, not a file",
+    ("bt.json", "empty"): "the file is empty",
+    ("bt.json", "huge"): f"too long (more than {4 * MAX_TREE_CHARS} bytes; "
+    f"at most {MAX_TREE_CHARS} characters)",
+}
+
+
+@pytest.mark.parametrize(
+    ("name", "how"), sorted(BAD_PLAN_FILES), ids=[f"{n}-{h}" for n, h in sorted(BAD_PLAN_FILES)]
+)
+def test_a_bad_plan_file_is_one_line_from_run_and_validate(
+    tmp_path: Path, name: str, how: str
+) -> None:
+    root = copy_plan(tmp_path)
+    bad = root / "plan" / name
+    _write_bad(bad, how)
+    expected = f"error: {bad}: {BAD_PLAN_FILES[name, how]}"
+    out = tmp_path / "run"
+    result = runner.invoke(app, ["run", str(root), "--plan", "--out", str(out), "--no-gif"])
+    assert result.exit_code == 2, result.output
+    assert "Traceback" not in result.output
+    lines = result.stderr.strip().splitlines()
+    assert len(lines) == 1 and lines[0].startswith(expected), result.stderr
+    assert not out.exists()  # no half run
+    for path in (root / "plan", root):  # a plan folder, and the mission folder holding it
+        checked = runner.invoke(app, ["validate", str(path)])
+        assert checked.exit_code == 2, checked.output
+        assert "Traceback" not in checked.output
+        lines = checked.stderr.strip().splitlines()
+        assert len(lines) == 1 and lines[0].startswith(expected), checked.stderr
+
+
+def test_a_bad_replan_fixture_is_bad_input_before_the_run(tmp_path: Path) -> None:
+    root = copy_plan(tmp_path)
+    fixture = root / "plan" / "replans" / "2"
+    fixture.mkdir(parents=True)
+    (fixture / "bt.json").write_bytes(b"\xff")
+    out = tmp_path / "run"
+    result = runner.invoke(app, ["run", str(root), "--plan", "--out", str(out), "--no-gif"])
+    assert result.exit_code == 2, result.output
+    assert result.stderr.strip() == (
+        f"error: {fixture / 'bt.json'}: not UTF-8 text (byte 0xff at line 1, byte offset 0); "
+        "save the file as UTF-8"
+    )
+    assert not out.exists()
 
 
 # -- claiming a run folder: no mixing, --force, the lock ------------------------------------------

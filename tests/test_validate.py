@@ -135,3 +135,23 @@ def test_mission_or_world() -> None:
     assert not is_mission_data({"arena": {}, "robots": []}) and not is_mission_data([1])
     assert not is_mission_data({"world": {}, "arena": {}})
     assert validate_path(ROOT / "data" / "missions" / "A01_visit_gather_enclose").startswith("ok: ")
+
+
+def test_a_bad_unit_or_tree_file_given_alone_is_one_line(tmp_path: Path) -> None:
+    unit = tmp_path / "node1_execute.py"
+    unit.mkdir()  # a folder named as a unit
+    assert _errors(unit) == [f"error: {unit}: is a folder, not a file"]
+    unit.rmdir()
+    unit.write_bytes(b"def execute(state, lib, memory):\n    return {}  # \xff\n")
+    assert _errors(unit) == [
+        f"error: {unit}: not UTF-8 text (byte 0xff at line 2, byte offset 50); save the file as UTF-8"
+    ]
+    unit.write_text("   \n")
+    assert _errors(unit) == [f"error: {unit}: the file has only whitespace"]
+    tree = tmp_path / "bt.json"
+    tree.mkdir()
+    assert _errors(tree) == [f"error: {tree}: is a folder, not a file"]
+    tree.rmdir()
+    tree.write_text('{"idx": 0,')  # the parser's problem names the file too
+    (line,) = _errors(tree)
+    assert line.startswith(f"error: {tree}: line 1, column 1: ")

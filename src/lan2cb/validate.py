@@ -3,6 +3,7 @@ file, behavior pack)."""
 
 from __future__ import annotations
 
+import os
 import re
 from pathlib import Path
 
@@ -11,8 +12,8 @@ from .errors import Problem, ValidationError
 from .files import read_text
 from .mission import Mission, load_mission, mission_path
 from .runtime.folder import is_run_folder
-from .runtime.plan import load_plan
-from .sandbox.gate import gate_problems
+from .runtime.plan import MAX_TREE_CHARS, load_plan, read_plan_file
+from .sandbox.gate import MAX_SOURCE_CHARS, gate_problems
 from .world import World, load_world
 from .world.io import read_yaml
 
@@ -127,14 +128,19 @@ def validate_path(path: str | Path, against: str | Path | None = None) -> str:
         return _validate_fleet(p, Path(against))
     if is_pack_path(p):
         return validate_pack(p)
-    if p.is_dir():
-        return _validate_folder(p)
-    if p.suffix == ".json":
-        tree = parse_tree(read_text(p))
+    if p.suffix == ".py" and unit_kind(p) is not None:  # a folder so named too: one clear line
+        return _validate_unit(p)
+    if p.suffix == ".json" and (p.name == "bt.json" or not p.is_dir()):
+        try:
+            tree = parse_tree(read_plan_file(p, MAX_TREE_CHARS))
+        except ValidationError as err:  # the parser's problems name no file: this one
+            raise err if all(x.file for x in err.problems) else err.with_file(str(p)) from None
         problems = [Problem(x.path, x.reason, str(p)) for x in check_structure(tree)]
         if problems:
             raise ValidationError(problems)
         return f"ok: {p}: behavior tree with {sum(1 for _ in tree.iter_nodes())} nodes"
+    if p.is_dir():
+        return _validate_folder(p)
     if p.suffix == ".py":
         return _validate_unit(p)
     data = read_yaml(p)
@@ -153,7 +159,7 @@ def is_pack_path(p: Path) -> bool:
             (p / "__init__.py").is_file()
             and not (p / "mission.yaml").is_file()
             and not (p / "plan").is_dir()
-            and not (p / "bt.json").is_file()
+            and not os.path.lexists(p / "bt.json")
             and not is_run_folder(p)
         )
     return p.suffix == ".py" and unit_kind(p) is None
@@ -198,7 +204,7 @@ def _validate_unit(p: Path) -> str:
         )
     problems = [
         Problem(f"line {g.line}" if g.line else "", g.reason, str(p))
-        for g in gate_problems(read_text(p), kind)
+        for g in gate_problems(read_plan_file(p, MAX_SOURCE_CHARS), kind)
     ]
     if problems:
         raise ValidationError(problems)
@@ -209,7 +215,7 @@ def _validate_folder(p: Path) -> str:
     """A run folder, a plan folder, a mission folder with a plan, or a mission folder."""
     if is_run_folder(p) or (p.name == "plan" and is_run_folder(p.parent)):
         return _validate_run_folder(p if is_run_folder(p) else p.parent)
-    if p.name == "plan" or (p / "bt.json").is_file():
+    if p.name == "plan" or os.path.lexists(p / "bt.json"):
         if not (p.parent / "mission.yaml").is_file():
             raise ValidationError(
                 [

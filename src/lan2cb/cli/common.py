@@ -18,6 +18,7 @@ from rich.progress import BarColumn, Progress, TextColumn, TimeElapsedColumn
 
 from .. import __version__
 from ..errors import Lan2cbError, ValidationError
+from ..textsafe import terminal_safe
 
 if TYPE_CHECKING:
     from ..runtime.stopping import StopRequest
@@ -38,12 +39,22 @@ MAX_WALL_HELP = (
 )
 
 
+class SafeConsole(Console):
+    """A console whose printed text is terminal-safe: control characters in it (from a unit's
+    exception message, an LLM reply, a file name) are shown escaped (``\\x1b``, ``\\u202e``; see
+    :func:`lan2cb.textsafe.terminal_safe`), never sent to the terminal."""
+
+    def print(self, *objects: Any, **kwargs: Any) -> None:
+        safe = (terminal_safe(o) if isinstance(o, str) else o for o in objects)
+        super().print(*safe, **kwargs)
+
+
 def _err() -> Console:
-    return Console(stderr=True, highlight=False, soft_wrap=True)
+    return SafeConsole(stderr=True, highlight=False, soft_wrap=True)
 
 
 def _out() -> Console:
-    return Console(highlight=False, soft_wrap=True)
+    return SafeConsole(highlight=False, soft_wrap=True)
 
 
 def fail_bad_input(error: Lan2cbError) -> typer.Exit:
@@ -118,13 +129,19 @@ def _wall_limit(value: float | None, *, manual: bool) -> float | None:
     return None if value == 0 else float(value)
 
 
+def _say(console: Console, text: str) -> None:
+    """Print one line of text that may hold untrusted parts (a unit's error message, an LLM's
+    words, the oracle's verdict), terminal-safe and without markup."""
+    console.print(terminal_safe(text), markup=False)
+
+
 def _report(console: Console, record: dict, target: Path) -> None:
     """The end of a run on the console: how it ended and why (every failure names its reason),
     the LLM usage, the oracle's verdict and the run folder."""
     if record.get("assumptions"):
-        console.print("assumptions (values the mission text left open):", markup=False)
+        _say(console, "assumptions (values the mission text left open):")
         for item in record["assumptions"]:
-            console.print(f"  - {item}", markup=False)
+            _say(console, f"  - {item}")
     reason = record.get("stop_message") or record.get("message")
     why = f" ({reason})" if reason else ""
     started = record.get("started", True)
@@ -141,43 +158,43 @@ def _report(console: Console, record: dict, target: Path) -> None:
     else:
         verdict = f"stopped: {record['stop_reason']}{why}"
     if started:
-        console.print(
+        _say(
+            console,
             f"{verdict} after {record['sim_time_s']:.1f} s simulated ({record['ticks']} ticks, "
             f"{record['wall_s']:.1f} s wall); faults {record['faults']}, replans "
             f"{record['replans']}",
-            markup=False,
         )
         from ..runtime.outcome import fault_lines
 
         for line in fault_lines(record.get("fault_list") or []):
-            console.print(f"  {line}", markup=False)
+            _say(console, f"  {line}")
         if record.get("fault_decided"):
-            console.print(
+            _say(
+                console,
                 "a unit fault decided the outcome (a node failed, or mission_finished could no "
                 "longer fire): the run counts as failed",
-                markup=False,
             )
     else:
-        console.print(verdict, markup=False)
+        _say(console, verdict)
     llm = record.get("llm") or {}
     if llm.get("calls"):
         cost = llm.get("cost_usd")
         cost_text = "unknown cost" if cost is None else f"${cost:.4f}"
         basis = f" ({llm['cost_basis']})" if llm.get("cost_basis") else ""
-        console.print(
+        _say(
+            console,
             f"LLM: {llm['calls']} calls, {llm['input_tokens']} input + {llm['output_tokens']} output "
             f"tokens{' (estimated)' if llm.get('tokens_estimated') else ''}, {cost_text}{basis}; "
             f"errors {llm['errors']}, repairs {llm['repairs']}{_rejections(llm)}",
-            markup=False,
         )
     if record.get("success") is not None:
-        console.print(
+        _say(
+            console,
             f"oracle: {'success' if record['success'] else 'failure'}: {record.get('verdict', '')}",
-            markup=False,
         )
     if record.get("gif_skipped"):
-        console.print(f"replay.gif {record['gif_skipped']}", markup=False)
-    console.print(f"run folder: {target}", markup=False)
+        _say(console, f"replay.gif {record['gif_skipped']}")
+    _say(console, f"run folder: {target}")
 
 
 def _rejections(llm: dict) -> str:
@@ -199,14 +216,14 @@ def live_lines(console: Console) -> Callable[[dict[str, Any]], None]:
     def show(event: dict[str, Any]) -> None:
         kind = event.get("event")
         if kind == "rejected":
-            console.print(rejection_line(event), markup=False)
+            _say(console, rejection_line(event))
         elif kind == "node_failed":
             reason = " ".join(str(event.get("reason", "")).split())
             if len(reason) > 300:
                 reason = reason[:297].rstrip() + "..."
-            console.print(
+            _say(
+                console,
                 f"node {event.get('node')} failed at {float(event.get('t', 0.0)):.2f} s: {reason}",
-                markup=False,
             )
 
     return show

@@ -9,21 +9,90 @@ A plan folder holds ``bt.json`` and one ``.py`` file per code unit::
     plan/node<idx>_finished.py        def finished(state, memory) -> bool
     plan/replans/<idx>/...            (fixtures only) the plan that replaces this one when the
                                       trigger of action <idx> fires
+
+Every file is checked before it is used (:func:`read_plan_file`): a file that is a folder (or no
+regular file), empty, not UTF-8 text or too long (a unit: the code gate's
+:data:`~lan2cb.sandbox.gate.MAX_SOURCE_CHARS`; ``bt.json``: :data:`MAX_TREE_CHARS`) is one problem
+naming the file and the reason.
 """
 
 from __future__ import annotations
 
+import os
 import re
+import stat
 from dataclasses import dataclass, field
 from pathlib import Path
 
 from ..bt import Node, parse_tree, save_tree
 from ..errors import Problem, ValidationError
-from ..sandbox.gate import UnitKind
+from ..sandbox.gate import MAX_SOURCE_CHARS, UnitKind
 from ..sandbox.snapshot import node_group
 
 MISSION_UNIT = "mission_finished"
 _UNIT_FILE = re.compile(r"^node(\d+)_(execute|trigger|finished)\.py$")
+
+MAX_TREE_CHARS = 1_000_000
+"""Longest accepted ``bt.json``, in characters (a tree of the most nodes the parser accepts,
+:data:`lan2cb.bt.parse.MAX_NODES`, fits in far less)."""
+
+_UTF8_BYTES = 4  # most bytes one character takes in UTF-8
+
+
+def read_plan_file(path: str | Path, max_chars: int) -> str:
+    """The UTF-8 text of a plan file (``bt.json`` or a code unit), checked before it is used.
+
+    What the path is (a folder, a FIFO) is checked before the file is opened, and at most
+    ``4 * max_chars + 1`` bytes are read (a huge file is never read whole).
+
+    Args:
+        path: the file.
+        max_chars: the most characters the file may have.
+
+    Returns:
+        The text.
+
+    Raises:
+        ValidationError: one problem naming the file: not found, a folder, not a regular file,
+            unreadable, empty (or only whitespace), not UTF-8 text (with the offending byte and its
+            line), or longer than ``max_chars``.
+    """
+    p = Path(path)
+
+    def bad(reason: str) -> ValidationError:
+        return ValidationError([Problem("", reason, str(p))])
+
+    try:
+        mode = os.stat(p).st_mode
+        if stat.S_ISDIR(mode):
+            raise bad("is a folder, not a file")
+        if not stat.S_ISREG(mode):
+            raise bad("not a regular file")
+        with open(p, "rb") as f:
+            data = f.read(_UTF8_BYTES * max_chars + 1)
+    except FileNotFoundError:
+        raise bad("file not found") from None
+    except PermissionError:
+        raise bad("cannot read: permission denied") from None
+    except OSError as exc:
+        raise bad(f"cannot read: {exc.strerror or exc}") from None
+    if len(data) > _UTF8_BYTES * max_chars:
+        raise bad(
+            f"too long (more than {_UTF8_BYTES * max_chars} bytes; at most {max_chars} characters)"
+        )
+    try:
+        text = data.decode("utf-8")
+    except UnicodeDecodeError as exc:
+        line = data.count(b"\n", 0, exc.start) + 1
+        raise bad(
+            f"not UTF-8 text (byte 0x{data[exc.start]:02x} at line {line}, byte offset "
+            f"{exc.start}); save the file as UTF-8"
+        ) from None
+    if not text.strip():
+        raise bad("the file is empty" if not text else "the file has only whitespace")
+    if len(text) > max_chars:
+        raise bad(f"too long ({len(text)} characters; at most {max_chars})")
+    return text
 
 
 @dataclass(frozen=True)
@@ -80,16 +149,24 @@ def load_plan(folder: str | Path, *, complete: bool = True) -> Plan:
     """
     root = Path(folder)
     bt_path = root / "bt.json"
-    if not bt_path.is_file():
+    if not os.path.lexists(bt_path):
         raise ValidationError([Problem("", "no bt.json in the plan folder", str(root))])
+    text = read_plan_file(bt_path, MAX_TREE_CHARS)
     try:
-        tree = parse_tree(bt_path.read_text(encoding="utf-8"))
+        tree = parse_tree(text)
     except ValidationError as err:
         raise err.with_file(str(bt_path)) from None
     plan = Plan(tree)
     problems: list[Problem] = []
+    unreadable: set[str] = set()  # unit files with a problem of their own: not also "missing"
     for path in sorted(root.glob("*.py")):
-        source = path.read_text(encoding="utf-8")
+        if path.name == f"{MISSION_UNIT}.py" or _UNIT_FILE.match(path.name):
+            try:
+                source = read_plan_file(path, MAX_SOURCE_CHARS)
+            except ValidationError as err:
+                problems += err.problems
+                unreadable.add(path.name)
+                continue
         if path.name == f"{MISSION_UNIT}.py":
             plan.add(Unit(MISSION_UNIT, "mission_finished", source))
             continue
@@ -106,7 +183,11 @@ def load_plan(folder: str | Path, *, complete: bool = True) -> Plan:
         node, kind = int(m.group(1)), m.group(2)
         plan.add(Unit(unit_id(node, kind), kind, source, node))  # type: ignore[arg-type]
     if complete:
-        problems += [Problem(p.path, p.reason, str(root)) for p in missing_units(plan)]
+        problems += [
+            Problem(p.path, p.reason, str(root))
+            for p in missing_units(plan)
+            if p.path not in unreadable
+        ]
     if problems:
         raise ValidationError(problems)
     return plan

@@ -276,7 +276,11 @@ def run_plan_folder(
 ) -> tuple[RunOutcome, dict[str, Any]]:
     """Run a hand-written plan folder (``mission.yaml`` + ``plan/``) into the run folder ``out``;
     the folder's ``oracle.py``, when there is one, judges the run. ``options``: as for
-    :func:`execute`."""
+    :func:`execute`.
+
+    The plan and its replan fixtures are loaded before the run folder is claimed: a bad plan file
+    (a folder, empty, not UTF-8, too long, a bad tree) raises :class:`ValidationError` and
+    nothing is written."""
     root = Path(folder)
     if root.is_file():
         root = root.parent
@@ -287,6 +291,8 @@ def run_plan_folder(
     plan = load_plan(plan_dir)
     replans = plan_dir / "replans"
     replanner = FixtureReplanner(replans) if replans.is_dir() else None
+    if replanner is not None:  # a broken replan fixture: bad input now, not an error mid-run
+        _check_replans(replans)
     oracle = root / "oracle.py"
     run_dir = Path(out)
 
@@ -297,6 +303,18 @@ def run_plan_folder(
         mission, Setup(plan, replanner=replanner), run_dir, config={"mode": "plan"},
         finalize=finalize, source=options.pop("source", root), **options,
     )  # fmt: skip
+
+
+def _check_replans(replans: Path) -> None:
+    """Load every replan fixture (``plan/replans/<idx>/``) once; raise every problem found."""
+    problems: list[Problem] = []
+    for folder in sorted(q for q in replans.iterdir() if q.is_dir()):
+        try:
+            load_plan(folder, complete=False)
+        except ValidationError as err:
+            problems += err.problems
+    if problems:
+        raise ValidationError(problems)
 
 
 def timeline_from_session(events: list[dict[str, Any]]) -> list[StatusFrame]:

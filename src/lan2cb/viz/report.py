@@ -6,7 +6,10 @@ finished green, failed red; amber for a node stopped while running at the end of
 final tree, the animation, every generated code unit, the LLM
 exchanges (folded) and the run's events (starts, triggers, finishes, replans, faults). Generated
 code and LLM text are untrusted: everything is HTML-escaped, the page has no scripts and its
-Content-Security-Policy forbids any network fetch; images are embedded as data URIs.
+Content-Security-Policy forbids any network fetch; images are embedded as data URIs. The page is
+also terminal-safe (``cat report.html`` cannot drive a terminal): control characters in it (an
+exception message's ESC or BEL, a U+202E bidi override) are written as visible escapes (``\\x1b``,
+``\\u202e``; :func:`lan2cb.textsafe.terminal_safe`), Windows line ends as plain newlines.
 """
 
 from __future__ import annotations
@@ -22,6 +25,7 @@ from jinja2 import Environment, PackageLoader, StrictUndefined
 
 from ..errors import Lan2cbError
 from ..runtime.session import read_session
+from ..textsafe import terminal_safe
 from ..world.io import parse_yaml
 from .palette import legend_entries, status_colors
 from .report_tree import build_timeline, ids_text, tree_view
@@ -316,6 +320,7 @@ def write_report(run_dir: Path) -> Path:
     """
     run_dir = Path(run_dir)
     html = environment().get_template("report.html.j2").render(**load_run(run_dir))
+    html = terminal_safe(html.replace("\r\n", "\n"))  # no raw control characters in the file
     out = run_dir / REPORT_NAME
     out.write_text(html, encoding="utf-8")
     return out
