@@ -309,3 +309,41 @@ def test_a_stop_before_the_run_starts_is_a_run_that_never_started(
     assert record["message"] == "interrupted by SIGINT (Ctrl-C) before planning"
     assert record["success"] is None  # no oracle: no verdict
     assert (tmp_path / "report.html").is_file() and (tmp_path / "result.json").is_file()
+
+
+C_HANG_AT_1S = """
+def execute(state, lib, memory):
+    if state.time >= 1.0:
+        any(iter(int, 1))
+    return {}
+"""
+
+
+def test_max_wall_holds_when_every_unit_hangs_in_c_on_the_same_tick(
+    world_data: dict, tmp_path: Path
+) -> None:
+    """16 nodes in parallel whose execute hangs in C at 1 s: each hang costs a hard kill and a
+    restart, but the run ends soon after its wall-clock limit (before: 99 s with --max-wall 10)."""
+    import time
+
+    from lan2cb.world import world_from_data
+
+    n = 16
+    world_data["robots"] = [{"id": i, "position": [0.5 + 0.6 * (i % 8), 5.0 + 0.6 * (i // 8)]}
+                            for i in range(n)]  # fmt: skip
+    world = world_from_data(world_data)
+    tree = {"idx": 0, "node_type": "Parallel", "task_name": "all", "children": [
+        {"idx": i + 1, "node_type": "Action", "task_name": f"hang {i}", "action_type": "hold",
+         "robot_ids": [i]} for i in range(n)]}  # fmt: skip
+    plan = Plan(tree_from_data(tree))
+    for i in range(n):
+        plan.add(Unit(f"node{i + 1}.execute", "execute", C_HANG_AT_1S, i + 1))
+    plan.add(Unit("mission_finished", "mission_finished", NEVER_MISSION))
+    start = time.monotonic()
+    _, record = execute(mission(world), plan, tmp_path, gif=False, max_wall=3.0)
+    wall = time.monotonic() - start
+    assert record["stop_reason"] == "max_wall", record["stop_reason"]
+    assert wall < 3.0 + 30.0, wall  # generous: a kill and a restart take 1-3 s on a busy machine
+    events = [e["event"] for e in read_session(tmp_path / "session.jsonl")]
+    assert "skipped" in events  # the tick was cut short: not every hang was paid for
+    assert record["faults"] < n

@@ -20,6 +20,7 @@ from tests.conftest import BASE_WORLD, HEALTHY_UNIT, SANDBOX_STATE
 
 from lan2cb.behaviors.commands import FollowPath, GoTo
 from lan2cb.sandbox import CallResult, Sandbox, results
+from lan2cb.sandbox.process import SandboxError
 from lan2cb.sandbox.protocol import (
     MAX_MESSAGE_BYTES,
     WALL_BACKSTOP,
@@ -768,3 +769,64 @@ def test_a_tick_over_the_reply_size_blames_only_the_units_over_their_share(world
         out = box.tick(STATE, calls)
         _healthy_ok(out["healthy"])
         assert out["mission"].ok and box.memory("mission") == {"ticks": 2}
+
+
+# -- restarts are bounded per tick and per run ------------------------------------------------
+
+C_HANG = "def trigger(state, memory):\n    if state.time >= 1:\n        any(iter(int, 1))\n    return False\n"
+
+
+def test_restarts_per_tick_are_bounded_and_the_rest_is_skipped(world: World) -> None:
+    """Six units hang in C on the same tick: three kill the worker and are disabled, the
+    others are not run that tick ("skipped", no fault) and run the next."""
+    with Sandbox(world, call_budget_s=0.05, tick_deadline_s=0.3) as box:
+        hang = [f"hang{i}" for i in range(6)]
+        for uid in hang:
+            box.load(uid, "trigger", C_HANG)
+        box.load("healthy", "execute", HEALTHY, robot_ids=[0])
+        calls = [*hang, "healthy"]
+        box.tick({**STATE, "time": 0.0}, calls)  # first calls: nothing hangs yet
+        out = box.tick({**STATE, "time": 1.0}, calls)
+        assert [out[u].status for u in calls] == ["error"] * 3 + ["skipped"] * 4
+        assert all(out[u].error == "Timeout" for u in hang[:3])
+        assert "restarted 3 times" in out["healthy"].message
+        assert [f.unit_id for f in box.faults] == hang[:3]
+        out = box.tick({**STATE, "time": 1.0}, calls)
+        assert [out[u].status for u in calls] == ["disabled"] * 3 + ["error"] * 3 + ["skipped"]
+        out = box.tick({**STATE, "time": 1.0}, calls)
+        _healthy_ok(out["healthy"])
+        assert box.restarts == 6
+
+
+def test_a_wall_clock_limit_or_a_stop_ends_the_restarts_of_a_tick(world: World) -> None:
+    with Sandbox(world, call_budget_s=0.05, tick_deadline_s=0.3) as box:
+        for i in range(3):
+            box.load(f"hang{i}", "trigger", C_HANG)
+        calls = ["hang0", "hang1", "hang2"]
+        box.tick({**STATE, "time": 0.0}, calls)
+        past = time.monotonic()
+        out = box.tick({**STATE, "time": 1.0}, calls, until=past)
+        assert [out[u].status for u in calls] == ["error", "skipped", "skipped"]
+        assert "wall-clock limit" in out["hang1"].message
+        out = box.tick({**STATE, "time": 1.0}, calls, stop=lambda: True)
+        assert [out[u].status for u in calls] == ["disabled", "error", "skipped"]
+        assert "stop signal" in out["hang2"].message
+        assert box.restarts == 1  # the killed worker is replaced only when the box is used again
+        assert box.tick({**STATE, "time": 0.0}, calls)["hang2"].ok
+        assert box.restarts == 2
+
+
+def test_a_run_gives_up_after_too_many_restarts(
+    world: World, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    from lan2cb.sandbox import client
+
+    monkeypatch.setattr(client, "MAX_RESTARTS", 2)
+    with Sandbox(world, call_budget_s=0.05, tick_deadline_s=0.3) as box:
+        for i in range(3):
+            box.load(f"hang{i}", "trigger", C_HANG)
+        calls = ["hang0", "hang1", "hang2"]
+        box.tick({**STATE, "time": 0.0}, calls)
+        with pytest.raises(SandboxError, match="restarted more than 2 times"):
+            for _ in range(3):
+                box.tick({**STATE, "time": 1.0}, calls)

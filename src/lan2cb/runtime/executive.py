@@ -160,6 +160,7 @@ class Executive:
         self._doomed: dict[int, FaultRecord] = {}  # running nodes a fault ends as Failure
         self._reported: set[str] = set()  # units whose fault is reported (until reloaded)
         self._fault_decided = False
+        self._wall_end: float | None = None  # the run's --max-wall, on time.monotonic()
 
     # -- deployment -------------------------------------------------------------------------
     def _load(self, unit: Unit, robot_ids: list[int] | None) -> str | None:
@@ -327,6 +328,7 @@ class Executive:
             raise Lan2cbError(f"max_wall must be > 0 seconds, got {max_wall}")
         wall0 = time.perf_counter()
         wall_end = None if max_wall is None else time.monotonic() + max_wall
+        self._wall_end = wall_end
         self._event("run_start", mission=self.mission.id, seed=self.sim.seed, tree=self.tree.to_data(),
                     hardening=self.sandbox.hardening)  # fmt: skip
         reason = "max_time"
@@ -440,7 +442,7 @@ class Executive:
             calls.append(mission_uid)
             owner[mission_uid] = None
         state = self.state(compact=True)
-        results = self.sandbox.tick(state, calls) if calls else {}
+        results = self._run_units(state, calls) if calls else {}
         for uid, res in results.items():
             if not res.ok:  # an error now, or disabled since a sandbox restart
                 self._fault(res, owner[uid])
@@ -467,6 +469,22 @@ class Executive:
             return "mission_finished"
         self.actuator.step()
         return None
+
+    def _run_units(self, state: dict[str, Any], calls: list[str]) -> dict[str, CallResult]:
+        """This step's calls in the sandbox; calls the sandbox did not run (the step was cut
+        short by worker restarts, the wall-clock limit or a stop signal) are left out: their
+        nodes keep their robots' commands and their conditions count as not true this step."""
+        stop = self.stop
+        results = self.sandbox.tick(
+            state, calls, until=self._wall_end,
+            stop=None if stop is None else (lambda: stop.requested),
+        )  # fmt: skip
+        skipped = [uid for uid, res in results.items() if res.status == "skipped"]
+        if skipped:
+            self._event("skipped", units=skipped, message=results[skipped[0]].message)
+            for uid in skipped:
+                del results[uid]
+        return results
 
     def _conditions(
         self, results: dict[str, CallResult], state: dict[str, Any], evaluate: bool = True

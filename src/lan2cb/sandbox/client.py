@@ -44,8 +44,9 @@ from __future__ import annotations
 
 import json
 import logging
+import time
 import weakref
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field
 from typing import Any
 
@@ -77,6 +78,12 @@ disabled."""
 SUSTAINED_SHARE = 1 / 20
 """A unit may take on average at most this fraction of the tick budget per call (25 ms of the
 default 0.5 s), with bursts absorbed by a bank of one tick budget."""
+MAX_RESTARTS_PER_TICK = 3
+"""After this many worker restarts in one tick, the tick's remaining calls are not run this tick
+(status "skipped"): the units that killed the worker are disabled, the others run next tick."""
+MAX_RESTARTS = 20
+"""After this many worker restarts in a run, the sandbox gives up (:class:`SandboxError`): units
+that keep killing the worker cannot make a run last for ever."""
 BATCH_DEADLINE_BUDGETS = 2.5
 """A tick's hard deadline is ``tick_deadline_s`` plus this many tick budgets (a cooperative
 worker ends a tick within about two budgets, see :meth:`.worker.Worker.tick`)."""
@@ -168,6 +175,7 @@ class Sandbox:
             pack_namespaces(self.packs)
         self.faults: list[Fault] = []
         self.restarts = 0
+        self._dead = False  # killed: a new worker is started when the sandbox is used again
         self.ticks = 0
         self._robot_ids = frozenset(r.id for r in world.robots)
         self._init = {"op": "init", "world": world_to_data(world),
@@ -306,8 +314,16 @@ class Sandbox:
             self.faults.append(Fault(unit_id, record.kind, message, None, self.ticks, stop.reason))
             self._respawn()
 
-    def tick(self, dynamic_state: dict[str, Any], calls: list[str]) -> dict[str, CallResult]:
+    def tick(self, dynamic_state: dict[str, Any], calls: list[str], *,
+             until: float | None = None,
+             stop: Callable[[], bool] | None = None) -> dict[str, CallResult]:  # fmt: skip
         """Run a batch of units on this tick's state, in order.
+
+        A unit that kills the worker is disabled and the rest of the tick is run in a new worker,
+        at most :data:`MAX_RESTARTS_PER_TICK` times, and not once ``until`` (a
+        ``time.monotonic()`` deadline: a run's ``--max-wall``) has passed or ``stop()`` is true
+        (a stop signal): the calls left then have status "skipped" (not run, not a fault). A new
+        worker is started only when the sandbox is used again.
 
         Args:
             dynamic_state: {"time": s, "robots": [{"id", "position", "velocity", "heading"}],
@@ -315,12 +331,15 @@ class Sandbox:
                 or its compact form with ``"robots"`` and ``"objects"`` as columns of flat lists
                 (:func:`lan2cb.runtime.snapshot.dynamic_state` with ``compact=True``).
             calls: ids of loaded units to run (each at most once).
+            until: stop restarting the worker for this tick after this ``time.monotonic()``.
+            stop: stop restarting the worker for this tick once this returns True.
 
         Returns:
             {unit_id: CallResult} in the order of ``calls``; failed units are now disabled.
 
         Raises:
-            SandboxError: an unknown or repeated unit id, or a worker failure outside any unit.
+            SandboxError: an unknown or repeated unit id, a worker failure outside any unit, or
+                more than :data:`MAX_RESTARTS` restarts in all.
 
         Example:
             results = sb.tick(state, ["n1.execute", "n1.finished"])
@@ -343,6 +362,7 @@ class Sandbox:
         self.ticks += 1
         state = self._wire_state(dynamic_state)
         proc = self._worker()  # (a new one if the points' message had to restart it)
+        restarts = 0
         while pending:
             data = b'{"op":"tick","state":' + state + b',"calls":' + encode(pending)[:-1] + b"}\n"
             fresh = [unit_id for unit_id in pending if units[unit_id].fresh]
@@ -357,6 +377,12 @@ class Sandbox:
                 memory = check_tick_memory(reply, {units[u].group for u in pending})
             except (WorkerStalled, ChannelError) as exc:
                 self._stopped(exc, pending, results, cpu.read() - proc.started_cpu)
+                restarts += 1
+                why = _cut_short(restarts, until, stop)
+                if why and pending:
+                    for unit_id in pending:
+                        results[unit_id] = CallResult(unit_id, "skipped", message=why)
+                    break
                 proc = self._worker()
                 continue
             spent = cpu.read() - proc.started_cpu
@@ -394,6 +420,7 @@ class Sandbox:
             result = sb.dry_run("n1.execute", state); ok = result.ok
         """
         record = self._record(unit_id)
+        self._worker()  # (a new one, with every unit reloaded, if the last one was killed)
         if not record.loaded:
             return CallResult(unit_id, "disabled", message="not loaded after a sandbox restart")
         state = self._wire_state(dynamic_state)
@@ -426,6 +453,7 @@ class Sandbox:
             log["memory"] = sb.memory("n1.execute")
         """
         record = self._record(unit_id)
+        self._worker()  # (a new one, with every unit reloaded, if the last one was killed)
         if record.loaded:
             proc = self._worker()
             try:
@@ -500,6 +528,8 @@ class Sandbox:
     def _worker(self) -> WorkerProcess:
         if self._proc is None:
             raise SandboxError("the sandbox is closed")
+        if self._dead:
+            self._respawn()
         return self._proc
 
     def _load_in_worker(
@@ -527,7 +557,14 @@ class Sandbox:
         """A fresh worker with every enabled unit reloaded; a unit whose reload fails or kills
         the new worker too is disabled (and another worker started without it)."""
         while True:
+            self._dead = False
             self.restarts += 1
+            if self.restarts > MAX_RESTARTS:
+                self._proc.kill()  # type: ignore[union-attr]
+                raise SandboxError(
+                    f"the sandbox worker had to be restarted more than {MAX_RESTARTS} times in "
+                    "this run: units keep killing it (see the faults); the run stops"
+                )
             self._finalizer.detach()
             if self._proc is not None:
                 self._proc.kill()  # normally already dead; never leave one behind
@@ -577,7 +614,8 @@ class Sandbox:
             self._times[unit_id] = self._times.get(unit_id, 0.0) + spent / len(blamed)
             results[unit_id] = self._hard_fault(unit_id, stop)
         pending[:] = [u for u in pending if u not in results]
-        self._respawn()
+        self._proc.kill()  # a new worker when the sandbox is used again (see _worker)
+        self._dead = True
 
     def _keep_memory(self, pending: list[str], memory: dict[str, dict[str, Any]]) -> None:
         """Keep the memories a tick changed (its reply reports them): a restarted worker gets
@@ -685,6 +723,19 @@ class Sandbox:
 
 
 _LOG = logging.getLogger("lan2cb.sandbox")
+
+
+def _cut_short(restarts: int, until: float | None, stop: Callable[[], bool] | None) -> str:
+    """Why a tick's remaining calls are not run after ``restarts`` worker restarts ("": run
+    them)."""
+    if stop is not None and stop():
+        return "not run: the run is stopping (a stop signal)"
+    if until is not None and time.monotonic() >= until:
+        return "not run: the run's wall-clock limit was reached while the worker restarted"
+    if restarts >= MAX_RESTARTS_PER_TICK:
+        return (f"not run this tick: the sandbox worker was restarted {restarts} times in it "
+                "(the units that killed it are disabled)")  # fmt: skip
+    return ""
 
 
 def _kill(proc: WorkerProcess) -> None:

@@ -306,7 +306,8 @@ class CallResult(NamedTuple):
 
     Attributes:
         unit_id: the unit.
-        status: "ok", "error" (the unit failed now) or "disabled" (it failed earlier, not run).
+        status: "ok", "error" (the unit failed now), "disabled" (it failed earlier, not run) or
+            "skipped" (not run this tick, no fault: the tick was cut short after worker restarts).
         value: for "ok": the bool of a condition, or the :class:`Commands` of an execute unit
             (``{robot_id: command}``, pydantic commands, and its team commands in ``teams``).
         error: the error type, e.g. "ZeroDivisionError", "Timeout", "bad_return".
@@ -319,7 +320,7 @@ class CallResult(NamedTuple):
     """
 
     unit_id: str
-    status: Literal["ok", "error", "disabled"]
+    status: Literal["ok", "error", "disabled", "skipped"]
     value: Any = None
     error: str = ""
     message: str = ""
