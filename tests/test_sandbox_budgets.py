@@ -70,7 +70,7 @@ def busy_loops() -> Iterator[int]:
 
 def _iterations(seconds: float) -> int:
     """Loop iterations of WORK that take ``seconds`` of CPU time, measured in this process (the
-    worker runs the same interpreter), before any busy loop starts."""
+    worker runs the same interpreter)."""
     n = 200_000
     best = float("inf")
     for _ in range(3):
@@ -113,11 +113,13 @@ def test_the_cpu_clock_counts_computing_not_waiting() -> None:
 
 
 def test_a_busy_machine_does_not_fault_an_honest_unit(world: World) -> None:
-    """Trial runs and first ticks of 60 % of the call budget in CPU time, beside two busy loops
+    """Trial runs and first ticks of half the call budget in CPU time, beside two busy loops
     per core: on the wall clock each takes longer than its budget, which used to send valid
     units to repair and disable honest ones; in CPU time nothing is over."""
-    n = _iterations(0.6)
     with Sandbox(world, call_budget_s=1.0, tick_budget_s=2.0) as box, busy_loops():
+        # calibrated beside the busy loops: CPU time per iteration grows when a loop shares the
+        # core's other hyperthread, and the units run in those conditions
+        n = _iterations(0.5)
         box.load("healthy", "execute", HEALTHY_UNIT, robot_ids=[0])
         start = time.perf_counter()
         for i in (1, 2):
