@@ -571,6 +571,10 @@ def test_a_plain_dict_path_beyond_the_cap_is_refused_before_validation(
     go = {"type": "go_to", "x": 1.0, "y": 2.0, "tolerance": 6.0}
     with pytest.raises(ResultError, match="tolerance"):
         check_commands([[0, go]], frozenset({0}))
+    # just over the cap: the message shows enough digits to see why
+    go["tolerance"] = MAX_TOLERANCE_M + 1e-6
+    with pytest.raises(ResultError, match=rf"tolerance of {MAX_TOLERANCE_M + 1e-6!r} m"):
+        check_commands([[0, go]], frozenset({0}))
 
 
 # -- host-side checks on their own ------------------------------------------------------------

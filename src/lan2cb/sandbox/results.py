@@ -540,7 +540,7 @@ def _team(data: Any, allowed: frozenset[int]) -> TeamCommand:
                 raise ResultError(f"robot {rid} got two commands")
             seen.add(rid)
     if isinstance(team, GoToEach) and team.tolerance > MAX_TOLERANCE_M:
-        raise ResultError(f"the go_to_each command has a tolerance of {team.tolerance:.3g} m; "
+        raise ResultError(f"the go_to_each command has a tolerance of {float(team.tolerance)!r} m; "
                           f"at most {MAX_TOLERANCE_M:g} m is allowed")  # fmt: skip
     return team
 
@@ -607,7 +607,7 @@ def check_caps(rid: int, command: Command) -> None:
     if isinstance(command, FollowPath) and len(command.waypoints) > MAX_WAYPOINTS:
         raise ResultError(_too_many(rid, len(command.waypoints)))
     if isinstance(command, GoTo | FollowPath) and command.tolerance > MAX_TOLERANCE_M:
-        raise ResultError(f"the command for robot {rid} has a tolerance of {command.tolerance:.3g} m; "
+        raise ResultError(f"the command for robot {rid} has a tolerance of {float(command.tolerance)!r} m; "
                           f"at most {MAX_TOLERANCE_M:g} m is allowed")  # fmt: skip
 
 
