@@ -224,3 +224,23 @@ def test_run_limits_grow_with_the_team_and_reach_the_code_prompt(world: World) -
         gen = CodeGenerator(Dialogue(None, PromptBook(), PlannerStats()), "m", "w", box)  # type: ignore[arg-type]
     assert "first step) may take 2 s, for setup" in gen.system
     assert "later calls 0.25 s, all units of a step 0.5 s" in gen.system
+
+
+def test_the_budget_timer_stops_a_call_once() -> None:
+    """A second signal while the first stop is being handled (or pre-empts the disarm) does
+    nothing: the stopped call's report is never cut short by it."""
+    import signal
+
+    from lan2cb.sandbox.units import BudgetExceeded, Timer
+
+    previous = signal.getsignal(signal.SIGALRM)
+    try:
+        timer = Timer(0.05)
+        timer.arm(0.0)
+        with pytest.raises(BudgetExceeded):
+            timer._fire(signal.SIGALRM, None)
+        timer._fire(signal.SIGALRM, None)  # the call is already stopped: no second raise
+        timer.disarm()
+        timer._fire(signal.SIGALRM, None)
+    finally:
+        signal.signal(signal.SIGALRM, previous)

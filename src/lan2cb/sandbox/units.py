@@ -14,7 +14,7 @@ from pydantic import BaseModel
 from ..behaviors.commands import GoToEach, HoldEach
 from .allowed import make_builtins
 from .gate import check_unit
-from .library import LibObject, Namespace, math_namespace
+from .library import CALLER, LibCaches, LibObject, Namespace, math_namespace
 from .protocol import (
     WALL_BACKSTOP,
     clean_text,
@@ -92,12 +92,16 @@ class Timer:
         signal.signal(signal.SIGALRM, self._fire)
 
     def _fire(self, signum: int, frame: object) -> None:
+        # one-shot: a call is stopped once, so a second signal cannot hit the code that reports
+        # it (or the disarm the first one may have pre-empted)
         if not self.started:
             return
         if time.process_time() - self.started_cpu >= self.limit:
+            self.started = 0.0
             raise BudgetExceeded
         if time.monotonic() - self.started >= WALL_BACKSTOP * self.limit:
             self.by_wall = True
+            self.started = 0.0
             raise BudgetExceeded
 
     def begin_batch(self, period: float | None = None) -> None:
@@ -139,11 +143,12 @@ class Memory:
         box = Memory({}); Unit("n1.execute", "execute", code, box, timer)
     """
 
-    __slots__ = ("data", "saved")
+    __slots__ = ("caches", "data", "saved")
 
     def __init__(self, data: dict[str, Any]) -> None:
         self.data = data
         self.saved = encode_strict(data)
+        self.caches = LibCaches()  # the group's own library caches (no other group's results)
 
     def restore(self) -> None:
         """Back to the last good state (after a unit left it unserialisable)."""
@@ -215,6 +220,7 @@ class Unit:
         dry = scratch is not None
         memory = scratch if dry else self.memory.data
         try:
+            CALLER.caches = self.memory.caches  # the library's caches are the group's own
             timer.arm(limit)
             try:
                 if self.kind == "execute":
@@ -223,6 +229,7 @@ class Unit:
                     value = self.fn(state, memory)
             finally:
                 timer.disarm()
+                CALLER.caches = CALLER.outside
             result = self.wire_value(value)
             saved = check_memory(memory)
             if not dry:
