@@ -244,3 +244,34 @@ def test_the_budget_timer_stops_a_call_once() -> None:
         timer._fire(signal.SIGALRM, None)
     finally:
         signal.signal(signal.SIGALRM, previous)
+
+
+SPIN_FROM = """
+def trigger(state, memory):
+    if state.time >= {t}:
+        while True:
+            pass
+    return False
+"""
+
+
+def test_spinning_units_never_cost_an_honest_unit_its_calls(world: World) -> None:
+    """Ten units spin in a Python loop on the first tick, and again ten others on a later one;
+    an honest unit whose first call does real work, and whose later calls are light, is never
+    cut or disabled: each spinner is stopped at its own limit and only the spinners are
+    disabled."""
+    n = _iterations(0.1)
+    with Sandbox(world, call_budget_s=0.05, tick_budget_s=0.1, setup_budget_s=0.4) as box:
+        early = [f"early{i}" for i in range(10)]
+        late = [f"late{i}" for i in range(10)]
+        for uid in early:
+            box.load(uid, "trigger", SPIN_FROM.format(t=0.0))
+        for uid in late:
+            box.load(uid, "trigger", SPIN_FROM.format(t=2.0))
+        box.load("honest", "execute", SETUP_ONCE.format(n=n, rid=0), robot_ids=[0])
+        calls = [*early, *late, "honest"]
+        for t in (0.0, 1.0, 2.0, 3.0, 4.0, 5.0):
+            out = box.tick({**STATE, "time": t}, calls)
+            assert out["honest"].ok, (t, out["honest"])
+        assert {f.unit_id for f in box.faults} == set(early) | set(late)
+        assert not box.is_disabled("honest")
