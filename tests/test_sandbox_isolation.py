@@ -12,11 +12,17 @@ without the gate) loop path queries until they are interrupted, and clear, set a
 everything they reach; the victim's results must not change. The interruption test raises the
 budget's exception at every few traced events of library calls (as the soft budget's signal
 handler can) and checks that the cached roadmap and later results stay the same.
+
+The cache tests check that the library's caches are per memory group and exact: a unit observes
+the same identities (``a is b``) and values whether or not other units made the same calls, and
+values that compare equal but differ (``-0.0`` and ``0.0``, ``1``, ``1.0`` and ``True``) never
+share a result.
 """
 
 from __future__ import annotations
 
 import importlib
+import math
 import sys
 import textwrap
 from collections.abc import Callable, Iterator
@@ -32,7 +38,7 @@ from lan2cb.behaviors.knowledge import SUBLIBRARIES, public_members
 from lan2cb.behaviors.motion import PathPlanner
 from lan2cb.sandbox import Sandbox
 from lan2cb.sandbox.allowed import CATCHABLE_EXCEPTIONS, make_builtins
-from lan2cb.sandbox.library import build_lib, math_namespace, unwrap
+from lan2cb.sandbox.library import CALLER, LibCaches, _plain_key, build_lib, math_namespace, unwrap
 from lan2cb.sandbox.snapshot import Scene, StateView
 from lan2cb.sandbox.units import BudgetExceeded
 from lan2cb.world import World, world_from_data
@@ -735,3 +741,114 @@ def test_library_calls_interrupted_anywhere_change_nothing(world: World) -> None
     cache = lib.commands.follow_path._cache
     assert cache.points == sum(size for _result, size in cache.results.values())
     assert len(cache.results) > 10
+
+
+# -- caches: per memory group, exact keys ---------------------------------------------------
+
+ZEROS = [[(1, 1), (-0.0, 2.0)], [(1, 1), (0.0, 2.0)]]
+"""Two paths that compare equal but differ in the sign of one coordinate."""
+
+
+def _signs(cmd: Any) -> list[float]:
+    return [math.copysign(1.0, c) for w in cmd.waypoints for c in (w.x, w.y)]
+
+
+def test_cache_keys_tell_apart_values_that_compare_equal(world: World) -> None:
+    lib, _ = build_lib()
+    path = lib.commands.follow_path
+    for _ in range(2):  # kept from the second call on
+        neg, pos = path(ZEROS[0]), path(ZEROS[1])
+    assert path(ZEROS[0]) is neg and path(ZEROS[1]) is pos and neg is not pos  # both kept
+    assert _signs(neg) == [1.0, 1.0, -1.0, 1.0] and _signs(pos) == [1.0] * 4
+    equal = [0.0, -0.0, 0, False, 1, 1.0, True, None]
+    assert len({_plain_key(v) for v in equal}) == len(equal)
+    points = [[(x, 2.0)] for x in (0.0, -0.0, 0, 1, 1.0)] + [[(0, 2)], [(0.0, 2.0, None)]]
+    assert len({_plain_key(p) for p in points}) == len(points)
+    assert _plain_key([(1.0, 2.0)]) == _plain_key([[1.0, 2.0]])  # the same command
+    assert _plain_key([(1.0, 2.0)]) != _plain_key(((1.0, 2.0),))  # a list, a tuple
+    for speed in (1, 1.0, True):
+        for _ in range(2):
+            path([(1.0, 2.0)], speed=speed)
+    kept = [path([(1.0, 2.0)], speed=speed) for speed in (1, 1.0, True)]
+    assert len({id(c) for c in kept}) == 3  # three keys, three objects
+    planner = lib.motion.PathPlanner
+    assert planner(world, 0.25) is planner(world, 0.25)
+    assert planner(world, 1) is not planner(world, 1.0)
+    assert planner(world, 0.0) is not planner(world, -0.0)
+    assert math.copysign(1.0, planner(world, -0.0).clearance) == -1.0
+
+
+def test_each_memory_group_has_its_own_caches(world: World) -> None:
+    lib, _ = build_lib()
+    path, planner = lib.commands.follow_path, lib.motion.PathPlanner
+    points = [(1.0, 1.0), (2.0, 1.5), (3.0, 1.0)]
+    groups = [LibCaches(), LibCaches()]
+    got: list[list[Any]] = []
+    try:
+        for caches in groups:
+            CALLER.caches = caches
+            first, again, third = (path(points, speed=0.5) for _ in range(3))
+            assert first is not again and again is third  # its own hit from the second call on
+            assert path(ZEROS[1]) is not path(ZEROS[1]) and _signs(path(ZEROS[1])) == [1.0] * 4
+            got.append([third, planner(world, 0.2), path(ZEROS[1])])
+            path(ZEROS[0])  # seen: the next group's 0.0 must not get this one's -0.0
+            path(ZEROS[0])
+    finally:
+        CALLER.caches = CALLER.outside
+    assert all(a is not b for a, b in zip(*got, strict=True))
+    assert [len(g.members) for g in groups] == [2, 2]
+    assert CALLER.outside.members.get(path) is None  # calls in a group leave the rest alone
+
+
+OTHER_UNIT = """
+def execute(state, lib, memory):
+    path = lib.commands.follow_path
+    for k in range(3):
+        for i in range(3):
+            path([(1.0 + k, 1.0), (2.0, 2.0 + 0.5 * k)], speed=0.5)
+    for i in range(3):
+        path([(1, 1), (-0.0, 2.0)])
+    lib.motion.PathPlanner(state.world, clearance=0.2)
+    return {}
+"""
+
+OBSERVER = """
+def execute(state, lib, memory):
+    path = lib.commands.follow_path
+    seen = []
+    for k in range(3):
+        points = [(1.0 + k, 1.0), (2.0, 2.0 + 0.5 * k)]
+        first = path(points, speed=0.5)
+        again = path(points, speed=0.5)
+        third = path(points, speed=0.5)
+        seen.append([first is again, again is third])
+    zero = [path([(1, 1), (0.0, 2.0)]) for i in range(3)]
+    seen.append([[math.copysign(1.0, c) for w in z.waypoints for c in (w.x, w.y)] for z in zero])
+    seen.append([zero[0] is zero[1], zero[1] is zero[2]])
+    seen.append(lib.motion.PathPlanner(state.world, clearance=0.2).clearance)
+    memory["seen"] = memory.get("seen", []) + [seen]
+    return {}
+"""
+
+
+def _observed(world: World, others: bool) -> list[Any]:
+    with Sandbox(world, call_budget_s=1.0, tick_budget_s=2.0, tick_deadline_s=20.0) as sb:
+        sb.load("observer", "execute", OBSERVER, robot_ids=[0])
+        calls = ["observer"]
+        if others:
+            sb.load("other", "execute", OTHER_UNIT, robot_ids=[1])
+            calls = ["other", "observer"]  # the other unit's calls come first
+        for t in (1.0, 2.0, 3.0):
+            out = sb.tick({**STATE, "time": t}, calls)
+            assert all(r.ok for r in out.values()), [r.describe() for r in out.values()]
+        return sb.memory("observer")["seen"]
+
+
+def test_what_a_unit_observes_never_depends_on_other_units(world: World) -> None:
+    alone = _observed(world, others=False)
+    assert alone == _observed(world, others=True)  # identities and values alike
+    first, later = alone[0], alone[1]
+    assert first[:3] == [[False, True]] * 3  # a new path is kept from its second call on
+    assert later[:3] == [[True, True]] * 3  # and stays kept from one tick to the next
+    assert first[3] == [[1.0] * 4] * 3 and first[4] == [False, True]
+    assert later[4] == [True, True] and first[5] == 0.2

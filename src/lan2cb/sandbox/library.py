@@ -22,6 +22,13 @@ classes are proxied like library objects.
 Nothing a unit can reach is shared mutable state: the proxies and views cannot be changed, the
 world the library sees is frozen (:class:`.snapshot.FrozenWorld`), the cached planners answer
 queries without changing anything (their roadmaps are frozen) and the cached commands are frozen.
+
+No cache is shared between units either: the cached constructors and commands keep their results
+per memory group (:class:`LibCaches`, one per :class:`.units.Memory`; the worker points
+:data:`CALLER` at the calling unit's before each call), so one unit never receives an object
+another unit's call built, and what identity (``a is b``) or speed shows a unit depends on its own
+calls only. Cache keys are exact: a float by its bits, every value with its type (``-0.0`` and
+``0.0``, ``1``, ``1.0`` and ``True`` never share a result).
 """
 
 from __future__ import annotations
@@ -30,6 +37,7 @@ import builtins
 import functools
 import importlib
 import inspect
+import struct
 from collections.abc import Callable, Sequence
 from dataclasses import fields, is_dataclass
 from itertools import chain
@@ -59,22 +67,63 @@ from .views import (
 )
 
 CACHED_CONSTRUCTORS: frozenset[str] = frozenset({"PathPlanner"})
-"""Library classes whose instances are cached per arguments (a roadmap is built once per world).
-Their instances never change once built (queries leave a planner as it was), so units share them."""
-CONSTRUCTOR_CACHE_SIZE = 16
-"""Most instances a cached class keeps (the least recently used is dropped first)."""
+"""Library classes whose instances are cached per arguments (a unit's roadmap is built once).
+Their instances never change once built (queries leave a planner as it was); each memory group
+has its own (:class:`LibCaches`)."""
+CONSTRUCTOR_CACHE_SIZE = 4
+"""Most instances a cached class keeps per memory group (the least recently used is dropped
+first): a roadmap holds ~20 kB for a few obstacles, ~1 MB for 40."""
 MAX_ERROR_CHARS = 10_000
 """Longest message a cleaned library error keeps (the rest is cut)."""
 CACHED_COMMANDS: frozenset[str] = frozenset({"follow_path"})
 """``lib.commands`` members whose results are reused for equal plain arguments (generated code
 rebuilds the same long path every step; validating hundreds of waypoints each time is costly)."""
-COMMAND_CACHE_SIZE = 64
-"""Most results a cached command keeps (the oldest is dropped first)."""
-COMMAND_CACHE_POINTS = 20_000
-"""Most waypoints the kept results of a cached command hold together (about 10 MB)."""
-COMMAND_CACHE_SEEN = 256
-"""How many argument keys (their hashes) a cached command remembers: a result is kept only when
-its arguments come back, so a path that changes every step never fills the cache."""
+COMMAND_CACHE_SIZE = 16
+"""Most results a cached command keeps per memory group (the oldest is dropped first)."""
+COMMAND_CACHE_POINTS = 2_000
+"""Most waypoints the kept results of a cached command hold together per memory group (about
+1 MB: four robots' 500-point paths)."""
+COMMAND_CACHE_SEEN = 64
+"""How many argument keys (their hashes) a cached command remembers per memory group: a result is
+kept only when its arguments come back, so a path that changes every step never fills the cache."""
+
+
+class LibCaches:
+    """The results the cached library members keep for one memory group (a node's units share
+    one: they share their memory anyway), by member: {LibCommand: _ResultCache, LibClass: {key:
+    proxy}}. Each :class:`.units.Memory` holds its own, so it is dropped with its group (when the
+    group's last unit is unloaded: the executive unloads a node's units when the node stops), and
+    the caches of the worker hold at most the bounds above per running node's group. There is no
+    bound shared between groups: what one group does never drops or refuses another's results.
+
+    Example:
+        CALLER.caches = memory.caches  # before the unit runs
+    """
+
+    __slots__ = ("members",)
+
+    def __init__(self) -> None:
+        self.members: dict[Any, Any] = {}
+
+
+class Caller:
+    """Whose caches the cached library members use: ``caches`` is the calling unit's group's
+    while the unit runs (set by :meth:`.units.Unit.run`, outside the unit's reach: generated code
+    never gets this module) and ``outside`` at any other time (calls made in-process, tests).
+
+    Example:
+        CALLER.caches = memory.caches; ...; CALLER.caches = CALLER.outside
+    """
+
+    __slots__ = ("caches", "outside")
+
+    def __init__(self) -> None:
+        self.outside = LibCaches()
+        self.caches = self.outside
+
+
+CALLER = Caller()
+"""The one :class:`Caller` of this process."""
 
 
 class Namespace:
@@ -176,17 +225,29 @@ class LibClass(LibFunction):
     Args:
         name: its name in messages.
         cls: the trusted class.
-        cached: reuse instances built with equal (hashable) arguments.
+        cached: reuse instances built with exactly equal arguments (plain data of the same types,
+            floats bit for bit, the same world), per memory group (:class:`LibCaches`).
 
     Example:
         planner = lib.motion.PathPlanner(state.world, clearance=0.25)
     """
 
-    __slots__ = ("_cache",)
+    __slots__ = ("_cached",)
 
     def __init__(self, name: str, cls: type, cached: bool) -> None:
         super().__init__(name, cls)
-        object.__setattr__(self, "_cache", {} if cached else None)
+        object.__setattr__(self, "_cached", cached)
+
+    @property
+    def _cache(self) -> dict[Any, Any] | None:
+        """The calling unit's instances by key (None: this class is not cached)."""
+        if not self._cached:
+            return None
+        members = CALLER.caches.members
+        cache = members.get(self)
+        if cache is None:
+            cache = members[self] = {}
+        return cache
 
     def __call__(self, *args: Any, **kwargs: Any) -> Any:
         try:
@@ -205,7 +266,7 @@ class LibClass(LibFunction):
                 tuple(sorted((k, _key(v)) for k, v in kwargs.items())),
             )
             hit = cache.pop(key, None)
-        except TypeError:
+        except _Uncached:
             return sanitize(self._fn(*args, **kwargs))
         if hit is None:
             hit = sanitize(self._fn(*args, **kwargs))
@@ -218,18 +279,19 @@ class LibClass(LibFunction):
 class LibCommand(LibFunction):
     """A command constructor whose result is reused when called again with equal plain arguments.
 
-    Only arguments made of exactly-typed plain data take part: numbers, strings, None and bools
-    (compared with their type, so ``True`` never stands for ``1``), and sequences of points
-    (tuples or lists of ints, floats and None, e.g. ``[(x, y), ...]`` or ``[[x, y, max_speed]]``).
-    Ints and floats are the only types whose equal values are mixed up (``1`` and ``1.0``), and the
-    command converts both to the same float. Any other argument (a Waypoint, a dict, a view...)
-    goes the ordinary way, uncached; a call that fails is never cached. The reused result is the
-    same read-only proxy of the same frozen command, so its JSON is made once too
+    Only arguments made of exactly-typed plain data take part: numbers, strings, None and bools,
+    and sequences of points (tuples or lists of ints, floats and None, e.g. ``[(x, y), ...]`` or
+    ``[[x, y, max_speed]]``). Keys are exact (:func:`_plain_key`): every value with its type and
+    floats bit for bit, so ``True``, ``1`` and ``1.0`` never stand for each other, nor ``-0.0``
+    for ``0.0``. Any other argument (a Waypoint, a dict, a view...) goes the ordinary way,
+    uncached; a call that fails is never cached. The reused result is the same read-only proxy of
+    the same frozen command, so its JSON is made once too
     (:func:`lan2cb.sandbox.units._command_json`).
 
-    A result is kept from the second call with equal arguments on (a command built once is not
-    kept), at most :data:`COMMAND_CACHE_SIZE` of them holding :data:`COMMAND_CACHE_POINTS`
-    waypoints together, the oldest dropped first.
+    Each memory group has its own cache (:class:`LibCaches`): a unit only ever gets back what its
+    own group's calls built. A result is kept from the second call with equal arguments on (a
+    command built once is not kept), at most :data:`COMMAND_CACHE_SIZE` of them holding
+    :data:`COMMAND_CACHE_POINTS` waypoints together per group, the oldest dropped first.
 
     Args:
         name: its name in messages, e.g. ``lib.commands.follow_path``.
@@ -239,25 +301,30 @@ class LibCommand(LibFunction):
         path = LibCommand("lib.commands.follow_path", follow_path); path(points) is path(points)
     """
 
-    __slots__ = ("_cache",)
+    __slots__ = ()
 
-    def __init__(self, name: str, fn: Callable[..., Any]) -> None:
-        super().__init__(name, fn)
-        object.__setattr__(self, "_cache", _ResultCache())
+    @property
+    def _cache(self) -> _ResultCache:
+        """The calling unit's results of this command."""
+        members = CALLER.caches.members
+        cache = members.get(self)
+        if cache is None:
+            cache = members[self] = _ResultCache()
+        return cache
 
     def __call__(self, *args: Any, **kwargs: Any) -> Any:
+        # No local holds the cache: this frame is in the traceback of an error a unit catches.
         try:
             key = _command_key(args, kwargs)
+            hit = None if key is None else self._cache.results.get(key)
         except Exception as exc:
             error = _clean_or_retry(exc)
         else:
-            if key is None:
-                return LibFunction.__call__(self, *args, **kwargs)
-            hit = self._cache.results.get(key)
             if hit is not None:
                 return hit[0]
             result = LibFunction.__call__(self, *args, **kwargs)
-            self._cache.add(key, result)
+            if key is not None:
+                self._cache.add(key, result)
             return result
         raise error
 
@@ -281,7 +348,7 @@ class _ResultCache:
             seen[digest] = None
             return
         parts = [*key[0], *(part for _name, part in key[1])]
-        size = sum(len(value) for _type, value in parts if type(value) is tuple)
+        size = sum(len(part[1]) for part in parts if len(part) == 3)  # (type, shape, values)
         if size > COMMAND_CACHE_POINTS:
             return
         results = self.results
@@ -292,13 +359,16 @@ class _ResultCache:
         results[key] = (result, size)
 
 
-_SCALARS = frozenset({bool, int, float, str, type(None)})
+_SCALARS = frozenset({bool, int, str, type(None)})
 _POINT_TYPES = frozenset({tuple, list})
 _COORDINATES = frozenset({int, float, type(None)})
+_FLOATS = frozenset({float})
+_pack = struct.pack
 
 
 def _command_key(args: tuple[Any, ...], kwargs: dict[str, Any]) -> Any:
-    """A hashable key equal only for arguments that build the same command, or None."""
+    """A hashable key equal only for arguments that are exactly the same plain data (so they
+    build the same command), or None."""
     keys = tuple(map(_plain_key, args))
     named = tuple((name, _plain_key(value)) for name, value in sorted(kwargs.items()))
     if None in keys or any(key is None for _name, key in named):
@@ -307,26 +377,68 @@ def _command_key(args: tuple[Any, ...], kwargs: dict[str, Any]) -> Any:
 
 
 def _plain_key(value: Any) -> Any:
-    """``(type, value)`` for a plain scalar, ``(type, points)`` for a sequence of points, else
-    None."""
+    """An exact key of a plain argument, or None (not cached).
+
+    ``(type, value)`` for a bool, int, str or None; ``(float, bits)`` for a float (its 8 bytes:
+    ``-0.0`` and ``0.0`` differ); ``(type, shape, values)`` for a tuple or list of points (tuples
+    or lists of ints, floats and None): ``shape`` the points' lengths, ``values`` the bytes of the
+    coordinates when all are floats, else each as a float's ``hex()`` text, an int or None (text,
+    ints and None never equal each other, so ``1`` and ``1.0`` differ). A point given as a list or
+    as a tuple builds the same command and has the same key."""
     t = type(value)
     if t in _SCALARS:
         return (t, value)
-    if (
-        (t is list or t is tuple)
-        and _POINT_TYPES.issuperset(map(type, value))
-        and _COORDINATES.issuperset(map(type, chain.from_iterable(value)))
-    ):
-        return (t, tuple(map(tuple, value)))
+    if t is float:
+        return (float, _pack("d", value))
+    if (t is list or t is tuple) and _POINT_TYPES.issuperset(map(type, value)):
+        flat = tuple(chain.from_iterable(value))
+        if _FLOATS.issuperset(map(type, flat)):
+            values: Any = _pack(f"{len(flat)}d", *flat)
+        elif _COORDINATES.issuperset(map(type, flat)):
+            values = tuple(v.hex() if type(v) is float else v for v in flat)
+        else:
+            return None
+        try:
+            shape: Any = bytes(map(len, value))
+        except ValueError:  # a point of 256 values or more
+            shape = tuple(map(len, value))
+        return (t, shape, values)
     return None
 
 
+class _Uncached(Exception):
+    """An argument of a cached constructor that has no exact key (the call is not cached)."""
+
+
+class _Same:
+    """A key part equal only to another for the very same object (a world), which it keeps alive
+    (so its id is never another object's while the key exists)."""
+
+    __slots__ = ("obj",)
+
+    def __init__(self, obj: Any) -> None:
+        self.obj = obj
+
+    def __eq__(self, other: object) -> bool:
+        return type(other) is _Same and other.obj is self.obj
+
+    def __hash__(self) -> int:
+        return id(self.obj)
+
+
 def _key(value: Any) -> Any:
+    """An exact key of a cached constructor's argument: the same world, or plain data of the same
+    types (floats bit for bit); raises :class:`_Uncached` for anything else."""
+    t = type(value)
+    if t in _SCALARS:
+        return (t, value)
+    if t is float:
+        return (float, _pack("d", value))
+    if t is list or t is tuple:
+        return (t, tuple(map(_key, value)))
     if isinstance(value, World):
-        return ("world", id(value))
-    if isinstance(value, list):
-        return tuple(_key(v) for v in value)
-    return value
+        return _Same(value)
+    raise _Uncached
 
 
 class LibObject:
