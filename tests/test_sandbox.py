@@ -241,10 +241,10 @@ def test_follow_path_is_reused_only_for_exactly_equal_plain_arguments() -> None:
     assert path(_circle(moved=250), speed=0.4) is not first
     assert path(points, speed=0.5) is not first and path(points) is not first
     assert path(points, 0.4) == first  # given by position: another key, an equal command
-    # ints and floats give the same command; equal values of other types are not mixed up
+    # ints and floats give equal commands, but never share one (exact keys, issue 20)
     ints = path([(1, 2)], speed=1)
-    assert path([(1.0, 2.0)], speed=1) == ints  # the same key: kept from now on
-    assert path([(1, 2)], speed=1) is path([(1.0, 2.0)], speed=1)
+    assert path([(1.0, 2.0)], speed=1) == ints
+    assert path([(1, 2)], speed=1) is not path([(1.0, 2.0)], speed=1)
     assert path([(1, 2)], speed=True) is not path([(1, 2)], speed=1)
     with pytest.raises(ValueError, match="float"):  # 1 + 0j == 1, and is still refused
         path([(1 + 0j, 2)], speed=1)

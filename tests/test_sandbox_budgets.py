@@ -226,9 +226,10 @@ def test_run_limits_grow_with_the_team_and_reach_the_code_prompt(world: World) -
     assert "later calls 0.25 s, all units of a step 0.5 s" in gen.system
 
 
-def test_the_budget_timer_stops_a_call_once() -> None:
+def test_the_budget_timer_stops_a_call_once_per_period() -> None:
     """A second signal while the first stop is being handled (or pre-empts the disarm) does
-    nothing: the stopped call's report is never cut short by it."""
+    nothing: the stopped call's report is never cut short by it; a call that caught the stop and
+    went on is stopped again a period later."""
     import signal
 
     from lan2cb.sandbox.units import BudgetExceeded, Timer
@@ -239,7 +240,10 @@ def test_the_budget_timer_stops_a_call_once() -> None:
         timer.arm(0.0)
         with pytest.raises(BudgetExceeded):
             timer._fire(signal.SIGALRM, None)
-        timer._fire(signal.SIGALRM, None)  # the call is already stopped: no second raise
+        timer._fire(signal.SIGALRM, None)  # the call was just stopped: no second raise
+        time.sleep(timer.grace * 1.5)
+        with pytest.raises(BudgetExceeded):  # it caught the stop and went on
+            timer._fire(signal.SIGALRM, None)
         timer.disarm()
         timer._fire(signal.SIGALRM, None)
     finally:

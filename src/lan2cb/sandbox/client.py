@@ -633,8 +633,10 @@ class Sandbox:
                  spent: float, results: dict[str, CallResult],
                  fresh: set[str]) -> None:  # fmt: skip
         """Results of a completed tick attempt, with its CPU time split between the calls (the
-        worker's times, scaled down to what the host measured) and the budget rules applied to
-        all but the first calls (``fresh``: they had the setup budget)."""
+        worker's times, scaled down to what the host measured) plus the host's own CPU time
+        checking each call's result (a long path changed every tick costs the unit, not the
+        run), and the budget rules applied to all but the first calls (``fresh``: they had the
+        setup budget)."""
         n = len(pending)
         total = sum(times)
         if total <= 0.0:
@@ -650,9 +652,12 @@ class Sandbox:
         spent_by = self._times
         units = self._units
         finish = self._finish
+        clock = time.process_time
         for unit_id, raw, used in zip(pending, entries, used_times, strict=True):
-            spent_by[unit_id] = spent_by.get(unit_id, 0.0) + used
+            before = clock()
             result = finish(unit_id, raw, True)
+            used += clock() - before  # the host's checking of what it returned is its time too
+            spent_by[unit_id] = spent_by.get(unit_id, 0.0) + used
             record = units[unit_id]
             if unit_id in fresh:
                 record.fresh = False

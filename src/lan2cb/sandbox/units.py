@@ -89,23 +89,30 @@ class Timer:
         self.started = 0.0
         self.started_cpu = 0.0
         self.by_wall = False
+        self.fired = 0.0  # when the armed call was last stopped (monotonic)
+        self.grace = self.budget_s / 4  # the timer's period: no second stop within it
         signal.signal(signal.SIGALRM, self._fire)
 
     def _fire(self, signum: int, frame: object) -> None:
-        # one-shot: a call is stopped once, so a second signal cannot hit the code that reports
-        # it (or the disarm the first one may have pre-empted)
+        # after a stop, the next signal of the period is ignored: it cannot hit the code that
+        # reports the stop (or the disarm the stop may have pre-empted), while a call that caught
+        # the stop and went on is stopped again one period later
         if not self.started:
             return
+        now = time.monotonic()
+        if now - self.fired < self.grace:
+            return
         if time.process_time() - self.started_cpu >= self.limit:
-            self.started = 0.0
+            self.fired = now
             raise BudgetExceeded
-        if time.monotonic() - self.started >= WALL_BACKSTOP * self.limit:
+        if now - self.started >= WALL_BACKSTOP * self.limit:
             self.by_wall = True
-            self.started = 0.0
+            self.fired = now
             raise BudgetExceeded
 
     def begin_batch(self, period: float | None = None) -> None:
         period = self.budget_s / 4 if period is None else max(float(period), 0.001)
+        self.grace = period
         signal.setitimer(signal.ITIMER_REAL, period, period)
 
     def end_batch(self) -> None:
@@ -116,6 +123,7 @@ class Timer:
         """Start timing a call that may use ``limit`` CPU seconds (default: the call budget)."""
         self.limit = self.budget_s if limit is None else limit
         self.by_wall = False
+        self.fired = 0.0
         self.started_cpu = time.process_time()
         self.started = time.monotonic()
 
