@@ -355,6 +355,8 @@ def forged(mode, reply, calls):
         return b'{"results":[' + b",".join(entries) + b'],"times":' + times + b"}\\n"
     if mode == "null_line":
         return b"null\\n"
+    if mode == "stale_seq":  # a line naming another exchange (a forged or a stale reply)
+        return b'{"seq":0,' + reply[1:]
     return reply
 
 
@@ -394,7 +396,7 @@ def fake(world: World, tmp_path_factory: pytest.TempPathFactory) -> Iterator[San
 
 
 WHOLE_REPLY = ["extra_line", "not_json", "huge_int", "deep", "wrong_shape", "wrong_count",
-               "bad_times", "surrogate", "null_line"]  # fmt: skip
+               "bad_times", "surrogate", "null_line", "stale_seq"]  # fmt: skip
 
 
 @pytest.mark.parametrize("mode", WHOLE_REPLY)

@@ -41,6 +41,7 @@ from .protocol import (
     DecodeError,
     decode,
     encode,
+    stamped,
 )
 from .results import ChannelError, check_ready_reply
 
@@ -221,6 +222,7 @@ class WorkerProcess:
         self.writable = select.poll()
         self.writable.register(self.in_fd, select.POLLOUT | select.POLLHUP | select.POLLERR)
         self.buffer = bytearray()
+        self.seq = 0  # the sequence number of the last message sent
         self.started = self.started_cpu = 0.0
         self.cpu = CpuClock(self.proc.pid)
         try:
@@ -252,6 +254,9 @@ class WorkerProcess:
                 wall_s: float | None = None) -> Any:  # fmt: skip
         """Send one encoded message and wait for the one-line reply.
 
+        Each message carries a sequence number (``"seq"``) the worker's reply must repeat: a line
+        that is not the reply to this message (a stale or forged one) is a protocol fault.
+
         Args:
             data: the encoded message (one JSON line).
             deadline_s: the hard deadline, CPU seconds the worker may use from now (read by the
@@ -272,6 +277,9 @@ class WorkerProcess:
         Example:
             reply = proc.request(encode({"op": "memory", "id": "u1"}), 1.0)
         """
+        self.seq += 1
+        seq = self.seq
+        data = stamped(data, seq)
         watch = _Watch(self, deadline_s, stall_s, wall_s)
         self.started = watch.start
         self.started_cpu = watch.cpu0
@@ -314,9 +322,13 @@ class WorkerProcess:
         if extra:
             raise self.fault("more than one line in answer to one message")
         try:
-            return decode(line)
+            reply = decode(line)
         except DecodeError as exc:
             raise self.fault(f"a reply that is not valid JSON ({exc})") from None
+        if type(reply) is not dict or reply.pop("seq", None) != seq:
+            raise self.fault(f"a line that is not the reply to message {seq} (its sequence "
+                             "number is missing or another)")  # fmt: skip
+        return reply
 
     def _output_waiting(self) -> bool:
         """True if the worker wrote something since its last reply (read into the buffer)."""

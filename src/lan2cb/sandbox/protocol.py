@@ -279,3 +279,10 @@ def exception_text(exc: BaseException, limit: int) -> str:
     except Exception:
         text = ""
     return clean_text(text or type(exc).__name__)[:limit]
+
+
+def stamped(data: bytes, seq: int) -> bytes:
+    """An encoded JSON object (``b"{...}"``, with or without its newline) with ``"seq": seq`` as
+    its first member: how a message, and the reply to it, say which exchange they belong to."""
+    head = b'{"seq":' + str(int(seq)).encode()
+    return head + (b"" if data[1:2] == b"}" else b",") + data[1:]

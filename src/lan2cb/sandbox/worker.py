@@ -42,6 +42,7 @@ from .protocol import (
     encode,
     encode_strict,
     exception_text,
+    stamped,
 )
 from .snapshot import NodeData, Scene, StateView, node_group, node_points
 from .units import (
@@ -377,10 +378,12 @@ def main(argv: list[str] | None = None) -> int:
     reader = os.fdopen(in_fd, "rb")
     progress = Progress(args.progress_fd)
     init = decode(reader.readline())
+    seq = init.pop("seq", 0)
     try:
         worker = Worker(init, progress)
     except PackError as exc:  # reported in place of the hardening report: the host stops
-        _write_all(out_fd, encode({"ready": {"pack_error": clean_text(str(exc))[:2000]}}))
+        pack_error = encode({"ready": {"pack_error": clean_text(str(exc))[:2000]}})
+        _write_all(out_fd, stamped(pack_error, seq))
         return 3
     # Everything built so far (modules, the scene, lib) lives as long as the worker: the cyclic
     # garbage collector stops scanning it, so a collection while a unit runs costs in proportion
@@ -389,19 +392,21 @@ def main(argv: list[str] | None = None) -> int:
     gc.freeze()
     report = harden(int(init.get("memory_limit_mb", 1024)))
     report["lib_errors"] = worker.lib_errors
-    _write_all(out_fd, encode({"ready": report}))
+    _write_all(out_fd, stamped(encode({"ready": report}), seq))
     while True:
         line = reader.readline()
         if not line:
             return 0
+        seq = None
         try:
             msg = decode(line)
             if type(msg) is not dict:
                 raise TypeError("a message must be a JSON object")
+            seq = msg.pop("seq", None)  # a local of this loop: no unit is handed it
             reply = worker.handle(msg)
         except (Exception, BudgetExceeded) as exc:  # one line answers every message
             reply = _protocol_error(exc)
-        _write_all(out_fd, reply)
+        _write_all(out_fd, reply if seq is None else stamped(reply, seq))
 
 
 if __name__ == "__main__":
