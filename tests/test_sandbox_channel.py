@@ -814,11 +814,16 @@ def test_a_wall_clock_limit_or_a_stop_ends_the_restarts_of_a_tick(world: World) 
         out = box.tick({**STATE, "time": 1.0}, calls, until=past)
         assert [out[u].status for u in calls] == ["error", "skipped", "skipped"]
         assert "wall-clock limit" in out["hang1"].message
+        assert box.restarts == 0  # the killed worker is replaced only when the box is used again
+        # a stop signal ends the call in progress at once, and nobody is blamed for it
         out = box.tick({**STATE, "time": 1.0}, calls, stop=lambda: True)
-        assert [out[u].status for u in calls] == ["disabled", "error", "skipped"]
-        assert "stop signal" in out["hang2"].message
-        assert box.restarts == 1  # the killed worker is replaced only when the box is used again
-        assert box.tick({**STATE, "time": 0.0}, calls)["hang2"].ok
+        assert [out[u].status for u in calls] == ["disabled", "skipped", "skipped"]
+        assert "stop signal" in out["hang1"].message
+        assert [f.unit_id for f in box.faults] == ["hang0"]
+        assert box.memory("hang1") == {}  # the host's copy: no new worker for it
+        assert box.restarts == 1
+        out = box.tick({**STATE, "time": 0.0}, calls)
+        assert out["hang1"].ok and out["hang2"].ok
         assert box.restarts == 2
 
 

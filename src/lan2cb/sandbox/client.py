@@ -298,12 +298,12 @@ class Sandbox:
         if not any(r.group == record.group for u, r in self._units.items() if u != unit_id):
             # its group's last unit: the worker keeps the memory for state.node(idx).memory,
             # and so does the host (for a restarted worker)
-            if record.ran:
+            if record.ran and not self._dead:
                 self.memory(unit_id)
             self._kept[record.group] = record.memory
         record = self._units.pop(unit_id, None)
-        if record is None or not record.loaded:
-            return
+        if record is None or not record.loaded or self._dead:
+            return  # (a killed worker has nothing to unload; its successor never loads it)
         proc = self._worker()
         try:
             check_ok_reply(proc.request(encode({"op": "unload", "id": unit_id}),
@@ -371,11 +371,18 @@ class Sandbox:
                 deadline += len(fresh) * self.setup_deadline_s
                 stall = self.setup_deadline_s
             cpu = proc.cpu  # the request reads it as it starts (proc.started_cpu)
+            proc.abort = stop
             try:
                 reply = proc.request(data, deadline, stall)
                 entries, times = check_tick_reply(reply, len(pending))
                 memory = check_tick_memory(reply, {units[u].group for u in pending})
             except (WorkerStalled, ChannelError) as exc:
+                if isinstance(exc, WorkerStalled) and exc.reason == "interrupted":
+                    self._dead = True  # killed for the stop, nobody's fault; replaced if used
+                    why = "not run: the run is stopping (a stop signal)"
+                    for unit_id in pending:
+                        results[unit_id] = CallResult(unit_id, "skipped", message=why)
+                    break
                 self._stopped(exc, pending, results, cpu.read() - proc.started_cpu)
                 restarts += 1
                 why = _cut_short(restarts, until, stop)
@@ -385,6 +392,8 @@ class Sandbox:
                     break
                 proc = self._worker()
                 continue
+            finally:
+                proc.abort = None
             spent = cpu.read() - proc.started_cpu
             self._keep_memory(pending, memory)
             self._account(pending, entries, times, spent, results, set(fresh))
@@ -453,8 +462,7 @@ class Sandbox:
             log["memory"] = sb.memory("n1.execute")
         """
         record = self._record(unit_id)
-        self._worker()  # (a new one, with every unit reloaded, if the last one was killed)
-        if record.loaded:
+        if record.loaded and not self._dead:  # (a killed worker: the host's copy is current)
             proc = self._worker()
             try:
                 memory = check_memory_reply(

@@ -28,6 +28,7 @@ import subprocess
 import sys
 import tempfile
 import time
+from collections.abc import Callable
 from pathlib import Path
 from typing import Any
 
@@ -223,6 +224,8 @@ class WorkerProcess:
         self.writable.register(self.in_fd, select.POLLOUT | select.POLLHUP | select.POLLERR)
         self.buffer = bytearray()
         self.seq = 0  # the sequence number of the last message sent
+        self.abort: Callable[[], bool] | None = None
+        """While set and true, a request in progress kills the worker (reason "interrupted")."""
         self.started = self.started_cpu = 0.0
         self.cpu = CpuClock(self.proc.pid)
         try:
@@ -425,7 +428,7 @@ class _Watch:
         self.deadline_s = float(deadline_s)
         self.wait_end = self.start + (WALL_BACKSTOP * self.deadline_s if wall_s is None else wall_s)
         self.stall_s = stall_s
-        self.slice_s = max(0.001, min(stall_s or deadline_s, deadline_s) / 4)
+        self.slice_s = max(0.001, min(stall_s or deadline_s, deadline_s, 0.4) / 4)
         self.timeout_ms = math.ceil(self.slice_s * 1000)
         self.seq = proc.progress()[0]
         self.since = self.start
@@ -442,7 +445,11 @@ class _Watch:
                 raise self.proc.stalled("crash")
 
     def check(self) -> None:
-        """Kill the worker if it is past its deadline, or stalled on one call."""
+        """Kill the worker if it is past its deadline, stalled on one call, or the request was
+        aborted (a stop signal: reason "interrupted")."""
+        abort = self.proc.abort
+        if abort is not None and abort():
+            raise self.proc.stalled("interrupted", "the run is stopping")
         now = time.monotonic()
         cpu = self.proc.cpu.read()
         if cpu - self.cpu0 >= self.deadline_s:
