@@ -219,25 +219,34 @@ def test_a_signal_while_waiting_for_a_manual_reply(tmp_path: Path, signum: int) 
 
 
 def test_a_signal_while_the_gif_is_drawn_skips_it(tmp_path: Path) -> None:
-    out = tmp_path / "run"
-    proc = start(["run", str(DATASET / "C08_two_flocks_two_pens"), "--out", str(out)])
-    # result.json is written before the GIF: the run is over, the GIF being drawn
-    wait_for(lambda: (out / "result.json").is_file(), proc)
-    elapsed, stdout, err = interrupt(proc, signal.SIGINT)
-    assert proc.returncode == 130 and elapsed < EXIT_WITHIN_S * SLACK, (elapsed, err)
-    assert "Traceback" not in err and "Exception ignored" not in err
-    record = json.loads((out / "result.json").read_text())
-    assert record["stop_reason"] == "mission_finished" and record["success"] is True
-    # the signal lands while the GIF is drawn or, on a busy machine, just before it starts (after
-    # result.json): either way the GIF is skipped and the reason says how to draw it
-    assert record["gif_skipped"] in (
-        "skipped: interrupted by SIGINT (Ctrl-C) while drawing replay.gif; 'lan2cb render' draws it",
-        "skipped: interrupted by SIGINT (Ctrl-C); 'lan2cb render' draws it",
-    ), record["gif_skipped"]
-    assert sorted(p.name for p in out.iterdir()) == [
-        "mission.yaml", "plan", "report.html", "result.json", "session.jsonl", "trajectory.npz",
-    ]  # fmt: skip
-    assert "replay.gif skipped: interrupted by SIGINT" in stdout
+    """On a busy machine this test may see result.json only once the GIF is drawn; the signal
+    then lands after it (the GIF is complete, nothing is skipped), and the run is tried again."""
+    for attempt in range(3):
+        out = tmp_path / f"run{attempt}"
+        proc = start(["run", str(DATASET / "C08_two_flocks_two_pens"), "--out", str(out)])
+        # result.json is written before the GIF: the run is over, the GIF being drawn
+        wait_for(lambda out=out: (out / "result.json").is_file(), proc)
+        elapsed, stdout, err = interrupt(proc, signal.SIGINT)
+        assert proc.returncode == 130 and elapsed < EXIT_WITHIN_S * SLACK, (elapsed, err)
+        assert "Traceback" not in err and "Exception ignored" not in err
+        record = json.loads((out / "result.json").read_text())
+        assert record["stop_reason"] == "mission_finished" and record["success"] is True
+        assert not (out / ".partial.replay.gif").exists()
+        if "gif_skipped" not in record:  # too late: the GIF was complete before the signal
+            assert (out / "replay.gif").is_file()
+            continue
+        # the signal lands while the GIF is drawn or, on a busy machine, just before it starts
+        # (after result.json): either way the GIF is skipped and the reason says how to draw it
+        assert record["gif_skipped"] in (
+            "skipped: interrupted by SIGINT (Ctrl-C) while drawing replay.gif; 'lan2cb render' draws it",
+            "skipped: interrupted by SIGINT (Ctrl-C); 'lan2cb render' draws it",
+        ), record["gif_skipped"]
+        assert sorted(p.name for p in out.iterdir()) == [
+            "mission.yaml", "plan", "report.html", "result.json", "session.jsonl", "trajectory.npz",
+        ]  # fmt: skip
+        assert "replay.gif skipped: interrupted by SIGINT" in stdout
+        return
+    pytest.fail("in 3 runs the signal never landed before the GIF was complete (a busy machine?)")
 
 
 def test_a_signal_stops_a_benchmark(tmp_path: Path) -> None:
