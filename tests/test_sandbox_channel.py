@@ -558,15 +558,14 @@ def test_commands_within_the_caps_pass(sb: Sandbox) -> None:
 def test_a_plain_dict_path_beyond_the_cap_is_refused_before_validation(
     monkeypatch: pytest.MonkeyPatch,
 ) -> None:
-    """The count is checked before the costly parts (the finite-number scan and validation),
-    which are made to fail here: no clock needed."""
+    """The count is checked before the costly part (validation), which is made to fail here:
+    no clock needed."""
     waypoints = [{"x": 1.0, "y": 2.0}] * 100_000
 
     def costly(*_: Any) -> Any:
         pytest.fail("the path was scanned or validated before its length was checked")
 
     with monkeypatch.context() as patch:
-        patch.setattr(results, "finite_json", costly)
         patch.setattr(results, "COMMAND_ADAPTER", SimpleNamespace(validate_python=costly))
         with pytest.raises(ResultError, match="100000 waypoints"):
             check_commands([[0, {"type": "follow_path", "waypoints": waypoints}]], frozenset({0}))

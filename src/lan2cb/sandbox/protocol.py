@@ -34,7 +34,6 @@ deadline (its deadlines are timed on the host alone).
 from __future__ import annotations
 
 import json
-import math
 import struct
 from collections.abc import Mapping
 from typing import Any
@@ -233,31 +232,6 @@ def clean_text(text: str) -> str:
     except UnicodeEncodeError:
         return text.encode("utf-8", "backslashreplace").decode("utf-8")
     return text
-
-
-def finite_json(value: Any) -> bool:
-    """True if every number inside ``value`` is finite (no NaN or infinity).
-
-    Args:
-        value: decoded JSON data.
-
-    Returns:
-        Whether all floats are finite.
-
-    Example:
-        assert not finite_json({"x": float("nan")})
-    """
-    stack = [value]
-    while stack:
-        v = stack.pop()
-        if isinstance(v, float):
-            if not math.isfinite(v):
-                return False
-        elif isinstance(v, dict):
-            stack.extend(v.values())
-        elif isinstance(v, list):
-            stack.extend(v)
-    return True
 
 
 def exception_text(exc: BaseException, limit: int) -> str:

@@ -45,7 +45,7 @@ from ..behaviors.commands import (
     Velocity,
 )
 from ..idranges import format_ids
-from .protocol import DecodeError, decode, finite_json
+from .protocol import DecodeError, decode
 
 Command = GoTo | FollowPath | Velocity | Hold
 TeamCommand = GoToEach | HoldEach
@@ -580,8 +580,8 @@ def _command(rid: int, data: Any) -> Command:
     waypoints = data.get("waypoints")
     if isinstance(waypoints, list) and len(waypoints) > MAX_WAYPOINTS:  # before the costly parts
         raise ResultError(_too_many(rid, len(waypoints)))
-    if not finite_json(data):
-        raise ResultError(f"the command for robot {rid} contains NaN or infinity: {short(data)}")
+    # (decoded JSON holds no NaN or infinity, and the models refuse them in any other data:
+    # no scan of every number here, which cost as much as the validation of a long path)
     try:
         command = COMMAND_ADAPTER.validate_python(data)
     except pydantic.ValidationError as exc:
