@@ -423,3 +423,32 @@ def test_report_in_a_browser(run_dir: Path, report: str, tmp_path: Path) -> None
     assert _near(image, STATUS_COLORS["Success"][0]) > 5_000  # the final tree
     for status in ("Idle", "Failure"):  # the legend
         assert _near(image, STATUS_COLORS[status][0]) > 300
+
+
+def test_report_lists_rejections_node_failures_and_skipped_steps(
+    run_dir: Path, tmp_path: Path
+) -> None:
+    folder = tmp_path / "events"
+    shutil.copytree(run_dir, folder)
+    extra = [
+        {"event": "rejected", "stage": "code", "unit": "node2.execute", "node": 2,
+         "kind": "execute", "cause": "dry_run", "reason": "ZeroDivisionError: division by zero",
+         "text": "", "attempt": 0, "max_repairs": 2, "repair": 1},
+        {"event": "rejected", "stage": "tree", "unit": None, "node": None, "kind": "reply",
+         "cause": "cut_off", "reason": "the reply was cut off", "text": "", "attempt": 0,
+         "max_repairs": 2, "repair": 1},
+        {"event": "node_failed", "t": 3.5, "node": 2, "task": "x", "unit": "node2.execute",
+         "error": "Timeout", "reason": "node2.execute faulted: Timeout: still running"},
+        {"event": "skipped", "t": 4.0, "units": ["node3.execute", "mission_finished"],
+         "message": "not run: the run is stopping (a stop signal)"},
+    ]  # fmt: skip
+    with (folder / "session.jsonl").open("a", encoding="utf-8") as log:
+        for e in extra:
+            log.write(json.dumps(e) + "\n")
+    text = page_text(write_report(folder).read_text(encoding="utf-8"))
+    assert "code: node2.execute rejected (dry_run): ZeroDivisionError: division by zero" in text
+    assert "tree: reply rejected (cut_off): the reply was cut off" in text
+    assert "node 2 failed: node2.execute faulted: Timeout: still running" in text
+    assert (
+        "not run this step: node3.execute, mission_finished (not run: the run is stopping" in text
+    )

@@ -40,6 +40,9 @@ _EVENT_TEXT = {
     "finish": "node {node} finished: {task}",
     "replan": "replan after node {node}: {outcome}",
     "fault": "unit {unit} (node {node}): {error}: {message}{line}",
+    "node_failed": "node {node} failed: {reason}",
+    "rejected": "{stage}: {what} rejected ({cause}): {reason}",
+    "skipped": "not run this step: {units} ({message})",
     "fleet_fault": "fleet: {message}",
     "gate_failure": "unit {unit} ({kind}) rejected by the code gate: {problems}",
     "llm_error": "LLM error in stage {stage}: {message}",
@@ -108,6 +111,8 @@ def _events_view(events: list[dict[str, Any]]) -> list[dict[str, Any]]:
         fields = defaultdict(str, {k: str(v) for k, v in e.items()})
         fields["robots"] = ids_text(list(e.get("robots") or []))
         fields["line"] = f" (line {e['line']})" if e.get("line") else ""
+        fields["what"] = str(e.get("unit") or e.get("kind") or "reply")
+        fields["units"] = ", ".join(map(str, e.get("units") or []))
         t = e.get("t")
         out.append(
             {
