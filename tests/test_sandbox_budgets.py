@@ -200,7 +200,7 @@ def test_a_hang_in_c_is_killed_at_the_cpu_deadline_on_a_busy_machine(world: Worl
         elapsed = time.perf_counter() - start
         assert out["hang"].error == "Timeout" and "of CPU time" in out["hang"].message, out
         assert "past the hard deadline" in out["hang"].message
-        assert out["healthy"].ok and box.restarts == 1
+        assert out["healthy"].ok and box.restarts == 2  # named by the board, then tried alone
         assert elapsed < SLACK * WALL_BACKSTOP * box.batch_deadline_s
         # charged the CPU time the killed worker used (read before it was killed), no more
         assert 0.5 <= box.unit_times()["hang"] < 5.0, box.unit_times()

@@ -310,7 +310,7 @@ def test_writing_the_progress_board_does_not_extend_the_deadline(world: World) -
         assert box.faults[-1].unit_id == "board" and box.is_disabled("board")
         _healthy_ok(out["healthy"])
         assert out["counter"].ok and box.memory("counter") == {"n": 1}
-        assert box.restarts == 1
+        assert box.restarts == 2  # the board named it: tried alone, it hung again
         # the deadline's wall-clock backstop (10 x 0.55 s: the attack sleeps) plus one worker
         # start (x SLACK), not the attack's endless loop
         assert elapsed < contained_within(box, waiting=True), elapsed
@@ -800,7 +800,7 @@ def test_restarts_per_tick_are_bounded_and_the_rest_is_skipped(world: World) -> 
         assert [out[u].status for u in calls] == ["disabled"] * 3 + ["error"] * 3 + ["skipped"]
         out = box.tick({**STATE, "time": 1.0}, calls)
         _healthy_ok(out["healthy"])
-        assert box.restarts == 6
+        assert box.restarts == 12  # each named by the board, then tried alone: two kills each
 
 
 def test_a_wall_clock_limit_or_a_stop_ends_the_restarts_of_a_tick(world: World) -> None:
@@ -840,3 +840,29 @@ def test_a_run_gives_up_after_too_many_restarts(
         with pytest.raises(SandboxError, match="restarted more than 2 times"):
             for _ in range(3):
                 box.tick({**STATE, "time": 1.0}, calls)
+
+
+def test_a_unit_that_forges_the_board_cannot_shift_the_blame(world: World) -> None:
+    """Past the gate, a unit writes an honest unit's index on the progress board and hangs: the
+    board names the honest unit, which runs alone without a hang, so the units are tried alone
+    and the forger, which hangs alone too, is the one disabled."""
+    body = REAL_BUILTINS + textwrap.dedent("""
+        sig = imp('signal')
+        sig.signal(sig.SIGALRM, sig.SIG_IGN)
+        cells = local('progress').cells
+        cells[1] = 0
+        cells[0] = cells[0] + 1
+        while True:
+            pass
+    """)
+    with Sandbox(world, call_budget_s=0.05, tick_budget_s=0.1, tick_deadline_s=0.3) as box:
+        box.load("healthy", "execute", HEALTHY, robot_ids=[0])
+        box.load("forger", "trigger", _fn("trigger", body), unsafe_skip_gate_for_tests=True)
+        box.load("counter", "trigger", COUNTER)
+        box.tick({**STATE, "time": 0.0}, ["healthy", "counter"])  # first calls done
+        out = box.tick(STATE, ["healthy", "forger", "counter"])
+        assert out["forger"].error == "Timeout", out["forger"]
+        assert [f.unit_id for f in box.faults] == ["forger"]
+        assert not box.is_disabled("healthy")
+        _healthy_ok(out["healthy"])
+        assert out["counter"].ok and box.memory("counter") == {"n": 2}

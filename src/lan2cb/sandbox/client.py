@@ -176,6 +176,7 @@ class Sandbox:
         self.faults: list[Fault] = []
         self.restarts = 0
         self._dead = False  # killed: a new worker is started when the sandbox is used again
+        self._tick_stop: Callable[[], bool] | None = None  # the stop of the tick in progress
         self.ticks = 0
         self._robot_ids = frozenset(r.id for r in world.robots)
         self._init = {"op": "init", "world": world_to_data(world),
@@ -383,7 +384,13 @@ class Sandbox:
                     for unit_id in pending:
                         results[unit_id] = CallResult(unit_id, "skipped", message=why)
                     break
-                self._stopped(exc, pending, results, cpu.read() - proc.started_cpu)
+                confirm = not _cut_short(0, until, stop)  # no time for it once the run is ending
+                self._tick_stop = stop
+                try:
+                    self._stopped(exc, pending, results, cpu.read() - proc.started_cpu,
+                                  state if confirm else None)  # fmt: skip
+                finally:
+                    self._tick_stop = None
                 restarts += 1
                 why = _cut_short(restarts, until, stop)
                 if why and pending:
@@ -604,10 +611,18 @@ class Sandbox:
                 self._fault(current, record.kind, "reload", message, None, "", self.ticks)
 
     def _stopped(self, exc: WorkerStalled | ChannelError, pending: list[str],
-                 results: dict[str, CallResult], spent: float) -> None:  # fmt: skip
+                 results: dict[str, CallResult], spent: float,
+                 state: bytes | None = None) -> None:  # fmt: skip
         """After a tick attempt the worker had to be killed for: blame the running unit (or the
         malformed entries' units; or, when the board shows none, every unit of the attempt),
-        restart the worker and drop the blamed units from ``pending``."""
+        drop the blamed units from ``pending``; a new worker is started when next needed.
+
+        The progress board is the worker's word, which a unit past the gate could forge (name
+        another unit, then hang). So with ``state`` (the attempt's), a unit the board names for a
+        hang or a crash among others is first tried alone in a new worker (a trial on a copy of
+        its memory, with the same deadline): it is blamed only if it kills that worker too; if
+        it runs, the others of the attempt are tried alone the same way, and the one that kills
+        its worker is blamed (none: nobody is, and the attempt is run again)."""
         proc = self._worker()
         if isinstance(exc, ChannelError):
             stop = proc.fault(str(exc))
@@ -618,12 +633,40 @@ class Sandbox:
         if not indices:
             indices = [stop.index] if 0 <= stop.index < len(pending) else list(range(len(pending)))
         blamed = [pending[i] for i in indices]
+        if state is not None and isinstance(exc, WorkerStalled) and len(blamed) == 1 < len(pending):
+            accused = blamed[0]
+            if not self._kills_alone(accused, state):
+                culprit = next((u for u in pending if u != accused and self._kills_alone(u, state)),
+                               None)  # fmt: skip
+                blamed = [culprit] if culprit is not None else []
         for unit_id in blamed:
             self._times[unit_id] = self._times.get(unit_id, 0.0) + spent / len(blamed)
             results[unit_id] = self._hard_fault(unit_id, stop)
         pending[:] = [u for u in pending if u not in results]
         self._proc.kill()  # a new worker when the sandbox is used again (see _worker)
         self._dead = True
+
+    def _kills_alone(self, unit_id: str, state: bytes) -> bool:
+        """True if a trial of ``unit_id`` alone (on a copy of its memory, in a new worker, with
+        its tick's deadline) kills the worker: then the blame is surely its own."""
+        self._proc.kill()  # type: ignore[union-attr]
+        self._dead = True
+        proc = self._worker()
+        record = self._units[unit_id]
+        if not record.loaded:
+            return False
+        deadline = self.setup_deadline_s if record.fresh else self.tick_deadline_s
+        data = b'{"op":"dry","id":' + encode(unit_id)[:-1] + b',"state":' + state + b"}\n"
+        proc.abort = self._tick_stop
+        try:
+            check_dry_reply(proc.request(data, deadline + self.tick_budget_s, deadline))
+        except (WorkerStalled, ChannelError) as exc:
+            proc.kill()
+            self._dead = True
+            return not (isinstance(exc, WorkerStalled) and exc.reason == "interrupted")
+        finally:
+            proc.abort = None
+        return False
 
     def _keep_memory(self, pending: list[str], memory: dict[str, dict[str, Any]]) -> None:
         """Keep the memories a tick changed (its reply reports them): a restarted worker gets
