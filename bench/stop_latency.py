@@ -1,10 +1,11 @@
 """How fast SIGTERM and SIGINT stop a run while its units hang in C.
 
 A hand-written plan of 16 nodes in parallel, each with one robot, whose execute hangs in C
-(``any(iter(int, 1))``) from 1 s simulated time on: every tick from then on is hard kills and
-worker restarts. ``lan2cb run --plan`` is started, the signal is sent ``--after`` seconds later
-(while the worker is being killed and restarted), and the time until the process has exited is
-measured, ``--repeats`` times per signal.
+(``any(iter(int, 1))``) from 1 s simulated time on: every tick from then on is hard kills, trials
+of the named unit alone and worker restarts. ``lan2cb run --plan`` is started, the signal is sent
+``--after`` seconds after the first hang was killed (plus 0.61 s more for each repeat, to land at
+different points of a kill and a restart), and the time until the process has exited is measured,
+``--repeats`` times per signal.
 
 Prints ``signal=<TERM|INT> after_s=<x> exit=<code> stop_s=<x>`` per run, then
 ``worst_stop_s=<x> target<=2``. Run: ``.venv/bin/python bench/stop_latency.py [--repeats 3]``
@@ -56,13 +57,21 @@ def make_plan(folder: Path) -> Path:
     return folder
 
 
+def _hanging(out: Path) -> bool:
+    """True once the run's session shows a unit's fault (a hang killed at its deadline)."""
+    try:
+        return '"event":"fault"' in (out / "session.jsonl").read_text(encoding="utf-8")
+    except OSError:
+        return False
+
+
 def once(mission: Path, out: Path, signum: int, after: float) -> tuple[int, float]:
     cli = [sys.executable, "-m", "lan2cb.cli", "run", str(mission), "--plan", "--no-gif",
            "--out", str(out)]  # fmt: skip
     proc = subprocess.Popen(cli, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
     start = time.monotonic()
-    while not (out / "session.jsonl").is_file() and time.monotonic() - start < 60:
-        time.sleep(0.05)  # the run has begun (its imports and checks are not what is measured)
+    while not _hanging(out) and time.monotonic() - start < 120:
+        time.sleep(0.05)  # until the first hang was killed: the units hang from then on
     time.sleep(after)
     sent = time.monotonic()
     os.kill(proc.pid, signum)
@@ -76,16 +85,15 @@ def once(mission: Path, out: Path, signum: int, after: float) -> tuple[int, floa
 def main() -> None:
     parser = argparse.ArgumentParser()
     parser.add_argument("--repeats", type=int, default=3)
-    parser.add_argument("--after", type=float, default=3.0,
-                        help="seconds from the run's start to the signal (the hangs start at 1 s "
-                             "simulated, well before)")  # fmt: skip
+    parser.add_argument("--after", type=float, default=0.2,
+                        help="seconds from the first killed hang to the signal")  # fmt: skip
     args = parser.parse_args()
     worst = 0.0
     with tempfile.TemporaryDirectory() as tmp:
         mission = make_plan(Path(tmp))
         for name, signum in (("TERM", signal.SIGTERM), ("INT", signal.SIGINT)):
             for k in range(args.repeats):
-                after = args.after + 0.37 * k  # at different points of a kill and restart
+                after = args.after + 0.61 * k  # at different points of a kill and restart
                 code, took = once(mission, Path(tmp) / f"run-{name}-{k}", signum, after)
                 worst = max(worst, took)
                 print(f"signal={name} after_s={after:.2f} exit={code} stop_s={took:.2f}",

@@ -443,9 +443,10 @@ def test_hard_deadline_restarts_the_worker_and_keeps_other_units(world: World) -
         out = box.tick(dynamic(), ["keep", "hog", "after"])
         assert out["hog"].error == "Timeout" and "hard deadline" in out["hog"].message
         assert out["keep"].ok and out["after"].value is True
-        assert box.restarts == 1 and box.pid != first and not _alive(first)
+        # two restarts: the board named the hog, which was then tried alone and hung again
+        assert box.restarts == 2 and box.pid != first and not _alive(first)
         assert box.faults[-1].unit_id == "hog" and box.is_disabled("hog")
-        assert box.memory("keep") == {"n": 2}  # resumed from the last fetched memory
+        assert box.memory("keep") == {"n": 2}  # resumed from its memory as of its last call
         assert box.tick(dynamic(), ["keep", "hog"])["hog"].status == "disabled"
         assert box.hardening["no_new_privs"] is True
 

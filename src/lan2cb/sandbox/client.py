@@ -54,7 +54,7 @@ from ..behaviors.packs import Pack, pack_specs
 from ..world import World, world_to_data
 from .gate import PARAMETERS, GateError, GateProblem, check_unit
 from .limits import RunLimits
-from .process import SandboxError, WorkerProcess, WorkerStalled
+from .process import SandboxError, WorkerInterrupted, WorkerProcess, WorkerStalled
 from .protocol import WALL_BACKSTOP, encode
 from .results import (
     MAX_REPORTED_CHARS,
@@ -346,10 +346,10 @@ class Sandbox:
             results = sb.tick(state, ["n1.execute", "n1.finished"])
         """
         units = self._units
-        proc = self._worker()
+        self._worker()  # (a closed sandbox says so here)
         if len(set(calls)) != len(calls):
             raise SandboxError("a unit may be called only once per tick")
-        pending = []
+        pending: list[str] = []
         results: dict[str, CallResult] = {}
         for unit_id in calls:
             record = units.get(unit_id)
@@ -361,6 +361,23 @@ class Sandbox:
                 pending.append(unit_id)
                 record.ran = True
         self.ticks += 1
+        self._tick_stop = stop  # also ends the start of a new worker (WorkerInterrupted)
+        try:
+            self._run_pending(dynamic_state, pending, results, until, stop)
+        except WorkerInterrupted:
+            why = "not run: the run is stopping (a stop signal)"
+            for unit_id in pending:
+                results.setdefault(unit_id, CallResult(unit_id, "skipped", message=why))
+            self._dead = True
+        finally:
+            self._tick_stop = None
+        return {unit_id: results[unit_id] for unit_id in calls}
+
+    def _run_pending(self, dynamic_state: dict[str, Any], pending: list[str],
+                     results: dict[str, CallResult], until: float | None,
+                     stop: Callable[[], bool] | None) -> None:  # fmt: skip
+        """The attempts of a tick: its calls in the worker, again in a new one after a kill."""
+        units = self._units
         state = self._wire_state(dynamic_state)
         proc = self._worker()  # (a new one if the points' message had to restart it)
         restarts = 0
@@ -385,12 +402,8 @@ class Sandbox:
                         results[unit_id] = CallResult(unit_id, "skipped", message=why)
                     break
                 confirm = not _cut_short(0, until, stop)  # no time for it once the run is ending
-                self._tick_stop = stop
-                try:
-                    self._stopped(exc, pending, results, cpu.read() - proc.started_cpu,
-                                  state if confirm else None)  # fmt: skip
-                finally:
-                    self._tick_stop = None
+                self._stopped(exc, pending, results, cpu.read() - proc.started_cpu,
+                              state if confirm else None)  # fmt: skip
                 restarts += 1
                 why = _cut_short(restarts, until, stop)
                 if why and pending:
@@ -405,7 +418,6 @@ class Sandbox:
             self._keep_memory(pending, memory)
             self._account(pending, entries, times, spent, results, set(fresh))
             break
-        return {unit_id: results[unit_id] for unit_id in calls}
 
     def unit_times(self) -> dict[str, float]:
         """CPU seconds each unit has spent in ticks so far (also after it was disabled or unloaded).
@@ -581,6 +593,7 @@ class Sandbox:
                     "this run: units keep killing it (see the faults); the run stops"
                 )
             self._finalizer.detach()
+            dead = self._proc
             if self._proc is not None:
                 self._proc.kill()  # normally already dead; never leave one behind
                 self._proc = None
@@ -588,7 +601,12 @@ class Sandbox:
                 record.loaded = False
                 record.fresh = True  # reloaded from its saved memory: a first call again
             init = {**self._init, "node_points": self._points, "kept": self._kept}
-            proc = _start(init, self._python, self._namespaces)
+            try:
+                proc = _start(init, self._python, self._namespaces, self._tick_stop)
+            except WorkerInterrupted:
+                self._proc = dead  # the run is stopping: started again if it is used again
+                self._dead = True
+                raise
             self._proc = proc
             self._finalizer = weakref.finalize(self, _kill, proc)
             current = ""
@@ -634,6 +652,8 @@ class Sandbox:
             indices = [stop.index] if 0 <= stop.index < len(pending) else list(range(len(pending)))
         blamed = [pending[i] for i in indices]
         if state is not None and isinstance(exc, WorkerStalled) and len(blamed) == 1 < len(pending):
+            proc.kill()  # (already dead: killed for the stall)
+            self._dead = True
             accused = blamed[0]
             if not self._kills_alone(accused, state):
                 culprit = next((u for u in pending if u != accused and self._kills_alone(u, state)),
@@ -648,10 +668,14 @@ class Sandbox:
 
     def _kills_alone(self, unit_id: str, state: bytes) -> bool:
         """True if a trial of ``unit_id`` alone (on a copy of its memory, in a new worker, with
-        its tick's deadline) kills the worker: then the blame is surely its own."""
-        self._proc.kill()  # type: ignore[union-attr]
-        self._dead = True
-        proc = self._worker()
+        its tick's deadline) kills the worker: then the blame is surely its own. Not tried (False)
+        once the run is stopping; the worker is replaced only after a trial that killed it."""
+        if self._tick_stop is not None and self._tick_stop():
+            return False
+        try:
+            proc = self._worker()
+        except WorkerInterrupted:  # a stop while the new worker started
+            return False
         record = self._units[unit_id]
         if not record.loaded:
             return False
@@ -798,10 +822,12 @@ def _kill(proc: WorkerProcess) -> None:
     proc.kill()
 
 
-def _start(init: dict[str, Any], python: str | None, namespaces: bool) -> WorkerProcess:
+def _start(init: dict[str, Any], python: str | None, namespaces: bool,
+           abort: Callable[[], bool] | None = None) -> WorkerProcess:  # fmt: skip
     """A started worker; :class:`SandboxError` naming the pack when it could not import one
-    (its ``ready`` report then holds only ``pack_error``, see :func:`.worker.main`)."""
-    proc = WorkerProcess(init, python, namespaces)
+    (its ``ready`` report then holds only ``pack_error``, see :func:`.worker.main`);
+    :class:`~.process.WorkerInterrupted` when ``abort()`` became true while it started."""
+    proc = WorkerProcess(init, python, namespaces, abort)
     problem = proc.report.get("pack_error")
     if problem is not None:
         proc.kill()

@@ -62,6 +62,10 @@ MAX_STDERR_BYTES = 1 << 20
 """Most bytes of the worker's stderr read at a time."""
 
 
+class WorkerInterrupted(Exception):
+    """A worker's start was ended by a stop (:attr:`WorkerProcess.abort`)."""
+
+
 class SandboxError(Lan2cbError):
     """The sandbox worker could not be started, was misused, or failed outside any unit.
 
@@ -188,8 +192,9 @@ class WorkerProcess:
     """
 
     def __init__(
-        self, init: dict[str, Any], python: str | None = None, namespaces: bool = False
-    ) -> None:
+        self, init: dict[str, Any], python: str | None = None, namespaces: bool = False,
+        abort: Callable[[], bool] | None = None,
+    ) -> None:  # fmt: skip
         self.tmpdir = tempfile.mkdtemp(prefix="lan2cb-sandbox-")
         self.board_fd = _board_fd(self.tmpdir)
         os.ftruncate(self.board_fd, PROGRESS_SIZE)
@@ -228,16 +233,21 @@ class WorkerProcess:
         """While set and true, a request in progress kills the worker (reason "interrupted")."""
         self.started = self.started_cpu = 0.0
         self.cpu = CpuClock(self.proc.pid)
+        self.abort = abort  # a stop while it starts ends the start (reason "interrupted")
         try:
             self.report: dict[str, Any] = check_ready_reply(
                 self.request(encode(init), STARTUP_TIMEOUT_S, wall_s=STARTUP_WALL_S)
             )
         except (WorkerStalled, ChannelError) as exc:
+            if isinstance(exc, WorkerStalled) and exc.reason == "interrupted":
+                self.kill()
+                raise WorkerInterrupted("the sandbox worker's start was stopped") from None
             text = self.read_stderr()
             self.kill()
             raise SandboxError(
                 f"the sandbox worker failed to start ({exc}): {text[-2000:]}"
             ) from None
+        self.abort = None
         self.startup_stderr = self.read_stderr()
         worker = leaf_pid(self.proc.pid)
         if worker != self.proc.pid:  # through bubblewrap: the clock of the worker itself
