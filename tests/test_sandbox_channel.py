@@ -866,3 +866,28 @@ def test_a_unit_that_forges_the_board_cannot_shift_the_blame(world: World) -> No
         assert not box.is_disabled("healthy")
         _healthy_ok(out["healthy"])
         assert out["counter"].ok and box.memory("counter") == {"n": 2}
+
+
+def test_a_unit_that_forges_the_call_times_cannot_shift_the_blame(world: World) -> None:
+    """Past the gate, a unit burns 40 ms a call and writes a huge time in the worker's list for
+    the honest unit, so the host's split gives the honest unit nearly all of the tick's CPU time:
+    the honest unit, about to be disabled for it, is measured alone and cleared; it is never
+    disabled."""
+    body = REAL_BUILTINS + textwrap.dedent("""
+        clock = imp('time').process_time
+        t = clock()
+        while clock() - t < 0.04:
+            pass
+        times = local('times')
+        if times:
+            times[0] = 1000.0
+        return False
+    """)
+    with Sandbox(world, call_budget_s=0.25, tick_budget_s=0.5) as box:
+        box.load("healthy", "execute", HEALTHY, robot_ids=[0])
+        box.load("forger", "trigger", _fn("trigger", body), unsafe_skip_gate_for_tests=True)
+        for _ in range(40):  # the bank of 0.5 s drains in about 33 ticks at 15 ms over 25 ms
+            out = box.tick(STATE, ["healthy", "forger"])
+            _healthy_ok(out["healthy"])
+        assert not box.is_disabled("healthy"), box.faults
+        assert box.unit_times()["healthy"] > 1.0  # the forged split did reach the accounts

@@ -416,7 +416,7 @@ class Sandbox:
                 proc.abort = None
             spent = cpu.read() - proc.started_cpu
             self._keep_memory(pending, memory)
-            self._account(pending, entries, times, spent, results, set(fresh))
+            self._account(pending, entries, times, spent, results, set(fresh), state)
             break
 
     def unit_times(self) -> dict[str, float]:
@@ -706,12 +706,15 @@ class Sandbox:
 
     def _account(self, pending: list[str], entries: list[Any], times: list[float],
                  spent: float, results: dict[str, CallResult],
-                 fresh: set[str]) -> None:  # fmt: skip
+                 fresh: set[str], state: bytes | None = None) -> None:  # fmt: skip
         """Results of a completed tick attempt, with its CPU time split between the calls (the
         worker's times, scaled down to what the host measured) plus the host's own CPU time
         checking each call's result (a long path changed every tick costs the unit, not the
         run), and the budget rules applied to all but the first calls (``fresh``: they had the
-        setup budget)."""
+        setup budget). The split is the worker's word, which a unit past the gate could forge
+        (claim its time was another's): with ``state``, a unit about to be disabled for its time
+        is first measured alone (a trial, timed by the host), and cleared when that is within
+        what it may use."""
         n = len(pending)
         total = sum(times)
         if total <= 0.0:
@@ -744,8 +747,28 @@ class Sandbox:
                 bank = record.bank + rate - used
                 record.bank = bank if bank < budget else budget
                 if record.strikes >= BUDGET_STRIKES or bank < 0.0:
-                    result = self._budget_fault(unit_id, record, used, share)
+                    limit = share if record.strikes >= BUDGET_STRIKES else rate
+                    if state is not None and self._time_alone(unit_id, state) <= limit:
+                        record.strikes, record.bank = 0, budget  # the split was not its own
+                    else:
+                        result = self._budget_fault(unit_id, record, used, share)
             results[unit_id] = result
+
+    def _time_alone(self, unit_id: str, state: bytes) -> float:
+        """CPU seconds a trial of ``unit_id`` alone takes, read by the host (infinite when the
+        trial fails or stalls)."""
+        proc = self._worker()
+        data = b'{"op":"dry","id":' + encode(unit_id)[:-1] + b',"state":' + state + b"}\n"
+        cpu = proc.cpu
+        try:
+            entry = check_dry_reply(proc.request(data, self.tick_deadline_s, self.tick_deadline_s))
+        except (WorkerStalled, ChannelError):
+            proc.kill()
+            self._dead = True
+            return float("inf")
+        if "ok" not in entry:
+            return float("inf")
+        return cpu.read() - proc.started_cpu
 
     def _budget_fault(self, unit_id: str, record: _Record, used: float,
                       share: float) -> CallResult:  # fmt: skip
