@@ -355,7 +355,8 @@ def test_points_and_finished_memories_survive_a_worker_restart(world: World) -> 
         state = tree_state(3.0)
         first = box.pid
         out = box.tick(state, ["hog", "node2.finished"])
-        assert box.restarts == 1 and box.pid != first and out["hog"].error == "Timeout"
+        # two restarts: the board named the hog, which was then tried alone and hung again
+        assert box.restarts == 2 and box.pid != first and out["hog"].error == "Timeout"
         assert out["node2.finished"].value is True  # run again in the new worker
         assert box.tick(state, ["node2.finished"])["node2.finished"].value is True
 

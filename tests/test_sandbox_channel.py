@@ -493,24 +493,30 @@ def test_slow_conditions_are_disabled_by_the_tick_budget(world: World) -> None:
 def test_a_tick_over_its_budget_is_cut_short(world: World) -> None:
     """With a 0.1 s tick budget, the first slow unit runs and later ones are stopped at their
     share (error "budget"); the first is disabled within a few ticks for exceeding its share.
-    A unit's first call has the setup budget instead: the first tick is not cut."""
+    A unit's first call has the setup budget instead: the first tick is not cut. The slow units
+    spin on the CPU clock itself (past the gate, for the clock), 55 ms a call whatever the
+    machine: no calibration to miss."""
+    spin = REAL_BUILTINS + textwrap.dedent("""
+        clock = imp('time').process_time
+        t = clock()
+        while clock() - t < 0.055:
+            pass
+        return False
+    """)
     with Sandbox(world, call_budget_s=0.25, tick_budget_s=0.1) as box:
-        n = _iterations_for(box, 0.065)
         slow = [f"slow.{i}" for i in range(3)]
         for uid in slow:
-            box.load(uid, "trigger", SLOW.format(n=n))
+            box.load(uid, "trigger", _fn("trigger", spin), unsafe_skip_gate_for_tests=True)
         box.load("healthy", "execute", HEALTHY, robot_ids=[0])
         setup = box.tick(STATE, [*slow, "healthy"])
         assert all(setup[u].ok for u in slow), setup
         start = time.perf_counter()
         first = box.tick(STATE, [*slow, "healthy"])
         assert time.perf_counter() - start < (0.1 * 2.5 + 0.1) * SLACK
-        # slow.0 may use the whole 0.1 s; slow.2 is cut for any call over 1/3 of it (its share
-        # is 0.025 s); slow.1 is cut too unless a call took under half of it
+        # slow.0 may use the whole 0.1 s; slow.1 the 45 ms left; slow.2 its 25 ms share
         assert first["slow.0"].ok
-        assert first["slow.2"].error == "budget"
-        assert "time budget of one tick" in first["slow.2"].message
-        assert first["slow.1"].ok or first["slow.1"].error == "budget"
+        assert first["slow.1"].error == "budget" and first["slow.2"].error == "budget"
+        assert "time budget of one tick" in first["slow.1"].message
         _healthy_ok(first["healthy"])
         for _ in range(4):
             out = box.tick(STATE, [*slow, "healthy"])
