@@ -305,12 +305,8 @@ class Sandbox:
         record = self._units.pop(unit_id, None)
         if record is None or not record.loaded or self._dead:
             return  # (a killed worker has nothing to unload; its successor never loads it)
-        proc = self._worker()
-        try:
-            check_ok_reply(proc.request(encode({"op": "unload", "id": unit_id}),
-                                        self.tick_deadline_s, self.tick_deadline_s))  # fmt: skip
-        except (WorkerStalled, ChannelError) as exc:
-            stop = exc if isinstance(exc, WorkerStalled) else proc.fault(str(exc))
+        stop = self._ok_request({"op": "unload", "id": unit_id})
+        if stop is not None:
             message = _hard_message(stop, self.tick_deadline_s)
             self.faults.append(Fault(unit_id, record.kind, message, None, self.ticks, stop.reason))
             self._respawn()
@@ -455,10 +451,9 @@ class Sandbox:
         if not record.loaded:  # the points' message restarted the worker
             return CallResult(unit_id, "disabled", message="not loaded after a sandbox restart")
         proc = self._worker()
-        data = b'{"op":"dry","id":' + encode(unit_id)[:-1] + b',"state":' + state + b"}\n"
         deadline = self.setup_deadline_s  # a trial is a first call
         try:
-            entry = check_dry_reply(proc.request(data, deadline, deadline))
+            entry = check_dry_reply(proc.request(_dry_message(unit_id, state), deadline, deadline))
         except (WorkerStalled, ChannelError) as exc:
             stop = exc if isinstance(exc, WorkerStalled) else proc.fault(str(exc))
             self._respawn()
@@ -536,15 +531,21 @@ class Sandbox:
     def _send_points(self, points: dict[str, Any]) -> None:
         """Tell the worker the node points (a restarted worker gets them with its init)."""
         self._points = points
-        proc = self._worker()
-        try:
-            check_ok_reply(proc.request(encode({"op": "nodes", "points": points}),
-                                        self.tick_deadline_s, self.tick_deadline_s))  # fmt: skip
-        except (WorkerStalled, ChannelError) as exc:
-            stop = exc if isinstance(exc, WorkerStalled) else proc.fault(str(exc))
+        stop = self._ok_request({"op": "nodes", "points": points})
+        if stop is not None:
             _LOG.warning("sandbox worker: restarted after the node points message (%s)",
                          stop.reason)  # fmt: skip
             self._respawn()
+
+    def _ok_request(self, msg: dict[str, Any]) -> WorkerStalled | None:
+        """Send a message answered by ``{"ok": true}``; None, or why the worker had to be killed
+        (the caller restarts it)."""
+        proc = self._worker()
+        try:
+            check_ok_reply(proc.request(encode(msg), self.tick_deadline_s, self.tick_deadline_s))
+        except (WorkerStalled, ChannelError) as exc:
+            return exc if isinstance(exc, WorkerStalled) else proc.fault(str(exc))
+        return None
 
     def _record(self, unit_id: str) -> _Record:
         try:
@@ -680,17 +681,27 @@ class Sandbox:
         if not record.loaded:
             return False
         deadline = self.setup_deadline_s if record.fresh else self.tick_deadline_s
-        data = b'{"op":"dry","id":' + encode(unit_id)[:-1] + b',"state":' + state + b"}\n"
-        proc.abort = self._tick_stop
+        outcome, _ = self._trial_alone(proc, unit_id, state, deadline + self.tick_budget_s,
+                                       deadline, self._tick_stop)  # fmt: skip
+        return outcome == "killed"
+
+    def _trial_alone(self, proc: WorkerProcess, unit_id: str, state: bytes, deadline_s: float,
+                     stall_s: float, abort: Callable[[], bool] | None = None,
+                     ) -> tuple[str, float]:  # fmt: skip
+        """A trial of ``unit_id`` alone in ``proc`` (on a copy of its memory): its outcome
+        ("ok", "error", "killed", or "interrupted" by ``abort``) and the CPU seconds the host
+        read for it. A worker the trial stopped is killed and replaced when next needed."""
+        proc.abort = abort
         try:
-            check_dry_reply(proc.request(data, deadline + self.tick_budget_s, deadline))
+            entry = check_dry_reply(proc.request(_dry_message(unit_id, state), deadline_s, stall_s))
         except (WorkerStalled, ChannelError) as exc:
             proc.kill()
             self._dead = True
-            return not (isinstance(exc, WorkerStalled) and exc.reason == "interrupted")
+            interrupted = isinstance(exc, WorkerStalled) and exc.reason == "interrupted"
+            return ("interrupted" if interrupted else "killed"), float("inf")
         finally:
             proc.abort = None
-        return False
+        return ("ok" if "ok" in entry else "error"), proc.cpu.read() - proc.started_cpu
 
     def _keep_memory(self, pending: list[str], memory: dict[str, dict[str, Any]]) -> None:
         """Keep the memories a tick changed (its reply reports them): a restarted worker gets
@@ -757,18 +768,9 @@ class Sandbox:
     def _time_alone(self, unit_id: str, state: bytes) -> float:
         """CPU seconds a trial of ``unit_id`` alone takes, read by the host (infinite when the
         trial fails or stalls)."""
-        proc = self._worker()
-        data = b'{"op":"dry","id":' + encode(unit_id)[:-1] + b',"state":' + state + b"}\n"
-        cpu = proc.cpu
-        try:
-            entry = check_dry_reply(proc.request(data, self.tick_deadline_s, self.tick_deadline_s))
-        except (WorkerStalled, ChannelError):
-            proc.kill()
-            self._dead = True
-            return float("inf")
-        if "ok" not in entry:
-            return float("inf")
-        return cpu.read() - proc.started_cpu
+        outcome, cpu = self._trial_alone(self._worker(), unit_id, state, self.tick_deadline_s,
+                                         self.tick_deadline_s)  # fmt: skip
+        return cpu if outcome == "ok" else float("inf")
 
     def _budget_fault(self, unit_id: str, record: _Record, used: float,
                       share: float) -> CallResult:  # fmt: skip
@@ -826,6 +828,11 @@ class Sandbox:
 
 
 _LOG = logging.getLogger("lan2cb.sandbox")
+
+
+def _dry_message(unit_id: str, state: bytes) -> bytes:
+    """The message of a trial call of ``unit_id`` on ``state`` (a tick's wire state)."""
+    return b'{"op":"dry","id":' + encode(unit_id)[:-1] + b',"state":' + state + b"}\n"
 
 
 def _cut_short(restarts: int, until: float | None, stop: Callable[[], bool] | None) -> str:
