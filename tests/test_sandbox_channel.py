@@ -848,15 +848,16 @@ def test_a_run_gives_up_after_too_many_restarts(
                 box.tick({**STATE, "time": 1.0}, calls)
 
 
-def test_a_unit_that_forges_the_board_cannot_shift_the_blame(world: World) -> None:
-    """Past the gate, a unit writes an honest unit's index on the progress board and hangs: the
-    board names the honest unit, which runs alone without a hang, so the units are tried alone
-    and the forger, which hangs alone too, is the one disabled."""
-    body = REAL_BUILTINS + textwrap.dedent("""
+@pytest.mark.parametrize("named", [0, -1])
+def test_a_unit_that_forges_the_board_cannot_shift_the_blame(world: World, named: int) -> None:
+    """Past the gate, a unit writes an honest unit's index (or "no call") on the progress board
+    and hangs: the board names the honest unit (or nobody), which runs alone without a hang, so
+    the units are tried alone and the forger, which hangs alone too, is the one disabled."""
+    body = REAL_BUILTINS + textwrap.dedent(f"""
         sig = imp('signal')
         sig.signal(sig.SIGALRM, sig.SIG_IGN)
         cells = local('progress').cells
-        cells[1] = 0
+        cells[1] = {named}
         cells[0] = cells[0] + 1
         while True:
             pass
@@ -897,3 +898,29 @@ def test_a_unit_that_forges_the_call_times_cannot_shift_the_blame(world: World) 
             _healthy_ok(out["healthy"])
         assert not box.is_disabled("healthy"), box.faults
         assert box.unit_times()["healthy"] > 1.0  # the forged split did reach the accounts
+
+
+def test_a_reply_forged_with_the_real_sequence_number_is_never_believed(world: World) -> None:
+    """Past the gate, a unit reads the sequence number of the tick from the worker's memory,
+    marks the board idle and writes a whole tick reply of its own (the honest units' results
+    too), then returns: the real reply that follows it gives it away before any of it is
+    believed, the units are tried alone, and only the forger is disabled."""
+    forged = '{"results":[{"ok":true},{"ok":true},{"ok":true}],"times":[0.0,0.0,0.0]}'
+    body = REAL_BUILTINS + textwrap.dedent(f"""
+        cells = local('progress').cells
+        cells[1] = -1
+        line = b'{{"seq":' + str(local('seq')).encode() + b',' + {forged[1:]!r}.encode() + b'\\n'
+        os.write(local('out_fd'), line)
+        return False
+    """)
+    with Sandbox(world, call_budget_s=0.05, tick_budget_s=0.1, tick_deadline_s=0.3) as box:
+        box.load("healthy", "execute", HEALTHY, robot_ids=[0])
+        box.load("forger", "trigger", _fn("trigger", body), unsafe_skip_gate_for_tests=True)
+        box.load("counter", "trigger", COUNTER)
+        box.tick({**STATE, "time": 0.0}, ["healthy", "counter"])  # first calls done
+        out = box.tick(STATE, ["healthy", "forger", "counter"])
+        assert out["forger"].error == "protocol", out["forger"]
+        assert [f.unit_id for f in box.faults] == ["forger"]
+        _healthy_ok(out["healthy"])
+        assert out["counter"].ok and out["counter"].value is False
+        assert box.memory("counter") == {"n": 2}

@@ -633,15 +633,18 @@ class Sandbox:
                  results: dict[str, CallResult], spent: float,
                  state: bytes | None = None) -> None:  # fmt: skip
         """After a tick attempt the worker had to be killed for: blame the running unit (or the
-        malformed entries' units; or, when the board shows none, every unit of the attempt),
-        drop the blamed units from ``pending``; a new worker is started when next needed.
+        malformed entries' units of a confirmed reply; or, when the board shows none, every unit
+        of the attempt), drop the blamed units from ``pending``; a new worker is started when
+        next needed.
 
         The progress board is the worker's word, which a unit past the gate could forge (name
-        another unit, then hang). So with ``state`` (the attempt's), a unit the board names for a
-        hang or a crash among others is first tried alone in a new worker (a trial on a copy of
-        its memory, with the same deadline): it is blamed only if it kills that worker too; if
-        it runs, the others of the attempt are tried alone the same way, and the one that kills
-        its worker is blamed (none: nobody is, and the attempt is run again)."""
+        another unit or none, then hang; or forge a reply, which its confirmation gives away
+        with the board showing no call). So with ``state`` (the attempt's), a unit the board names
+        for a hang, a crash or a protocol fault among others is first tried alone in a new worker
+        (a trial on a copy of its memory, with the same deadline): it is blamed only if it kills
+        that worker too; if it runs, or the board named no unit, the others of the attempt are
+        tried alone the same way, and the first that kills its worker is blamed (none: nobody is,
+        and the attempt is run again)."""
         proc = self._worker()
         if isinstance(exc, ChannelError):
             stop = proc.fault(str(exc))
@@ -652,11 +655,11 @@ class Sandbox:
         if not indices:
             indices = [stop.index] if 0 <= stop.index < len(pending) else list(range(len(pending)))
         blamed = [pending[i] for i in indices]
-        if state is not None and isinstance(exc, WorkerStalled) and len(blamed) == 1 < len(pending):
+        if state is not None and isinstance(exc, WorkerStalled) and len(pending) > 1:
             proc.kill()  # (already dead: killed for the stall)
             self._dead = True
-            accused = blamed[0]
-            if not self._kills_alone(accused, state):
+            accused = blamed[0] if len(blamed) == 1 else None  # None: the board named nobody
+            if accused is None or not self._kills_alone(accused, state):
                 culprit = next((u for u in pending if u != accused and self._kills_alone(u, state)),
                                None)  # fmt: skip
                 blamed = [culprit] if culprit is not None else []

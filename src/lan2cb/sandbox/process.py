@@ -12,7 +12,9 @@ and a call that waits instead of computing is still stopped. A request reads at 
 :data:`~.protocol.MAX_MESSAGE_BYTES` for its reply, and the worker is killed (a
 :class:`WorkerStalled` with reason "protocol") when the reply is too long or not JSON, when a
 second line follows it, when output arrives while the board says a call is running (the worker
-writes only between calls), or when output is waiting before a request is even sent.
+writes only between calls), when output is waiting before a request is even sent, or when the
+reply is not confirmed (:meth:`WorkerProcess.request`: a reply some unit forged is followed by the
+real one). Sequence numbers are random, so no unit can foresee one.
 """
 
 from __future__ import annotations
@@ -21,6 +23,7 @@ import contextlib
 import math
 import mmap
 import os
+import secrets
 import select
 import shutil
 import struct
@@ -52,6 +55,9 @@ WORKER_ENV: dict[str, str] = {
     "MKL_NUM_THREADS": "1",
 }
 """The worker's whole environment: no secrets, no PATH, no HOME."""
+
+SYNC = b'{"op":"sync"}\n'
+"""The message that confirms a reply (see :meth:`WorkerProcess.request`)."""
 
 STARTUP_TIMEOUT_S = 60.0
 """CPU seconds the worker may use to import, build the scene and harden itself."""
@@ -228,7 +234,7 @@ class WorkerProcess:
         self.writable = select.poll()
         self.writable.register(self.in_fd, select.POLLOUT | select.POLLHUP | select.POLLERR)
         self.buffer = bytearray()
-        self.seq = 0  # the sequence number of the last message sent
+        self.seq = 0  # the sequence number of the last message answered
         self.abort: Callable[[], bool] | None = None
         """While set and true, a request in progress kills the worker (reason "interrupted")."""
         self.started = self.started_cpu = 0.0
@@ -236,7 +242,8 @@ class WorkerProcess:
         self.abort = abort  # a stop while it starts ends the start (reason "interrupted")
         try:
             self.report: dict[str, Any] = check_ready_reply(
-                self.request(encode(init), STARTUP_TIMEOUT_S, wall_s=STARTUP_WALL_S)
+                self.request(encode(init), STARTUP_TIMEOUT_S, wall_s=STARTUP_WALL_S,
+                             confirm=False)  # (no unit has run yet)
             )
         except (WorkerStalled, ChannelError) as exc:
             if isinstance(exc, WorkerStalled) and exc.reason == "interrupted":
@@ -264,11 +271,18 @@ class WorkerProcess:
         return struct.unpack_from(PROGRESS_FORMAT, self.board, 0)
 
     def request(self, data: bytes, deadline_s: float, stall_s: float | None = None,
-                wall_s: float | None = None) -> Any:  # fmt: skip
+                wall_s: float | None = None, *, confirm: bool = True) -> Any:  # fmt: skip
         """Send one encoded message and wait for the one-line reply.
 
-        Each message carries a sequence number (``"seq"``) the worker's reply must repeat: a line
-        that is not the reply to this message (a stale or forged one) is a protocol fault.
+        Each message carries a sequence number (``"seq"``, random) the worker's reply must
+        repeat: a line that is not the reply to this message (a stale or forged one) is a protocol
+        fault. With ``confirm``, the reply is then confirmed: a ``sync`` message follows it, and
+        the next line must be the answer to that. The worker reads a message only after it has
+        answered the last, so a reply that a unit past the gate wrote while it ran (with the
+        number read from the worker's memory) is found out here, by the real reply that follows
+        it, before the caller sees any of it. (A unit that also reads the host's messages in the
+        worker's place is beyond what a channel can tell from the worker: the gate keeps such
+        code out.)
 
         Args:
             data: the encoded message (one JSON line).
@@ -279,6 +293,7 @@ class WorkerProcess:
                 many CPU seconds (None: no such check).
             wall_s: the wall-clock backstop, seconds from now (default :data:`WALL_BACKSTOP`
                 times ``deadline_s``; a stall likewise ends after that many times ``stall_s``).
+            confirm: confirm the reply (off only for the first message, before any unit ran).
 
         Returns:
             The decoded reply (its shape is the caller's to check, see :mod:`.results`).
@@ -290,14 +305,35 @@ class WorkerProcess:
         Example:
             reply = proc.request(encode({"op": "memory", "id": "u1"}), 1.0)
         """
-        self.seq += 1
-        seq = self.seq
-        data = stamped(data, seq)
+        seq = self._nonce()
         watch = _Watch(self, deadline_s, stall_s, wall_s)
         self.started = watch.start
         self.started_cpu = watch.cpu0
         if self.buffer or self._output_waiting():
             raise self.fault("the worker wrote output nobody asked for")
+        self._send(stamped(data, seq), watch)
+        line = self._read_line(watch)
+        if confirm:
+            sync = self._nonce()
+            self._send(stamped(SYNC, sync), watch)
+            if self._read_line(watch) != b'{"seq":' + str(sync).encode() + b',"ok":true}':
+                raise self.fault("a second reply to one message (one written while a unit ran): "
+                                 "none of it is believed")  # fmt: skip
+        try:
+            reply = decode(line)
+        except DecodeError as exc:
+            raise self.fault(f"a reply that is not valid JSON ({exc})") from None
+        if type(reply) is not dict or reply.pop("seq", None) != seq:
+            raise self.fault("a line that is not the reply to this message (its sequence "
+                             "number is missing or another)")  # fmt: skip
+        self.seq = seq
+        return reply
+
+    def _nonce(self) -> int:
+        """A fresh sequence number nobody can foresee (the worker learns it with its message)."""
+        return secrets.randbits(62)
+
+    def _send(self, data: bytes, watch: _Watch) -> None:
         view = memoryview(data)
         while view:
             try:
@@ -307,6 +343,10 @@ class WorkerProcess:
                 watch.wait(self.writable)
             except OSError:  # BrokenPipeError: it is gone
                 raise self.stalled("crash") from None
+
+    def _read_line(self, watch: _Watch) -> bytes:
+        """The worker's next line (without its newline); a second line read with it, output
+        while a call runs, or a line over the size limit is a protocol fault."""
         buffer = self.buffer
         searched = 0
         while True:
@@ -334,14 +374,7 @@ class WorkerProcess:
         buffer.clear()
         if extra:
             raise self.fault("more than one line in answer to one message")
-        try:
-            reply = decode(line)
-        except DecodeError as exc:
-            raise self.fault(f"a reply that is not valid JSON ({exc})") from None
-        if type(reply) is not dict or reply.pop("seq", None) != seq:
-            raise self.fault(f"a line that is not the reply to message {seq} (its sequence "
-                             "number is missing or another)")  # fmt: skip
-        return reply
+        return line
 
     def _output_waiting(self) -> bool:
         """True if the worker wrote something since its last reply (read into the buffer)."""

@@ -9,6 +9,9 @@ Host -> worker messages carry an ``op``:
 - ``tick``: ``state`` (the dynamic state) and ``calls`` (unit ids, run in order).
 - ``dry``: ``id``, ``state``: run once on a copy of the unit's memory.
 - ``memory``: ``id``: the unit's memory.
+- ``sync``: answered ``{"ok": true}``; sent after every reply but the first, which it confirms
+  (a reply that a unit forged while it ran is followed by the real one, so the next line is not
+  this answer).
 - ``nodes``: ``points`` ({idx: [[x, y], ...]}): the behavior tree's node points, sent when they
   change (``state.node(idx).points``; the init message carries them, and the memories of node
   groups no unit uses any more, ``kept``, to a restarted worker).
@@ -16,7 +19,7 @@ Host -> worker messages carry an ``op``:
 Both sides use orjson when it is installed (the standard library otherwise); messages are strict
 JSON: no NaN, no integers beyond 64 bits, no lone surrogates, at most 1024 levels deep
 (:func:`decode` refuses anything else with a :class:`DecodeError` and never raises anything else).
-The worker answers every message with exactly one line: ``{"ok": ...}`` or ``{"error": {...}}``;
+Every message carries a ``seq`` (a random number) that its reply repeats. The worker answers every message with exactly one line: ``{"ok": ...}`` or ``{"error": {...}}``;
 a tick answers ``{"results": [...], "times": [...]}`` with one entry per call, each ``{"ok":
 value}`` or ``{"error": type, "message": text, "line": n or null, "traceback": text}``, and the
 CPU seconds each call took as the worker measured them (used by the host only to attribute the time

@@ -135,6 +135,8 @@ class Worker:
             if unit is not None:
                 self.forget(unit.group)
             return b'{"ok":true}\n'
+        if op == "sync":  # the host confirms the last reply (see WorkerProcess.request)
+            return b'{"ok":true}\n'
         if op == "nodes":
             self.nodes.points = node_points(msg["points"])
             return b'{"ok":true}\n'
