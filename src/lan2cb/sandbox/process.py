@@ -242,8 +242,9 @@ class WorkerProcess:
         self.abort = abort  # a stop while it starts ends the start (reason "interrupted")
         try:
             self.report: dict[str, Any] = check_ready_reply(
-                self.request(encode(init), STARTUP_TIMEOUT_S, wall_s=STARTUP_WALL_S,
-                             confirm=False)  # (no unit has run yet)
+                self.request(
+                    encode(init), STARTUP_TIMEOUT_S, wall_s=STARTUP_WALL_S, confirm=False
+                )  # (no unit has run yet)
             )
         except (WorkerStalled, ChannelError) as exc:
             if isinstance(exc, WorkerStalled) and exc.reason == "interrupted":
