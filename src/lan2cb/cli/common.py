@@ -18,6 +18,7 @@ from rich.progress import BarColumn, Progress, TextColumn, TimeElapsedColumn
 
 from .. import __version__
 from ..errors import Lan2cbError, ValidationError
+from ..llm.redact import known_secrets, redact
 from ..textsafe import terminal_safe
 
 if TYPE_CHECKING:
@@ -42,10 +43,19 @@ MAX_WALL_HELP = (
 class SafeConsole(Console):
     """A console whose printed text is terminal-safe: control characters in it (from a unit's
     exception message, an LLM reply, a file name) are shown escaped (``\\x1b``, ``\\u202e``; see
-    :func:`lan2cb.textsafe.terminal_safe`), never sent to the terminal."""
+    :func:`lan2cb.textsafe.terminal_safe`), never sent to the terminal; and secret-free: the
+    secrets of the environment (read when the console is made), in clear or escaped, and
+    anything shaped like a key are printed as ``[REDACTED]`` (:func:`lan2cb.llm.redact.redact`;
+    a give-up message may repeat a reply, a unit's error may hold a key it joined)."""
+
+    def __init__(self, *args: Any, **kwargs: Any) -> None:
+        super().__init__(*args, **kwargs)
+        self.secrets = known_secrets()
 
     def print(self, *objects: Any, **kwargs: Any) -> None:
-        safe = (terminal_safe(o) if isinstance(o, str) else o for o in objects)
+        safe = (
+            redact(terminal_safe(o), self.secrets) if isinstance(o, str) else o for o in objects
+        )
         super().print(*safe, **kwargs)
 
 

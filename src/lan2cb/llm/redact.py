@@ -5,18 +5,29 @@ API keys reach lan2cb only through environment variables. Before any text that c
 exception, a log record or the session log, it goes through :func:`redact`, which replaces the
 known secret values and anything shaped like a bearer token or an OpenAI key with ``[REDACTED]``.
 
+A known secret is found in clear and in escaped forms, character by character and in any mixture
+(:func:`secret_pattern`): JSON and Python ``\\u0073`` / ``\\x73`` / ``\\U00000073`` /
+``\\163`` / ``\\N{LATIN SMALL LETTER S}`` (with doubled backslashes too), URL ``%73`` (either
+hex case, ``%2573`` too), HTML ``&#115;`` / ``&#x73;`` (and ``&amp;``-style names). Shape-based
+matches (``Bearer ...``, ``sk-...``) are found in clear only.
+
 A server (or a proxy) may also echo the key inside an otherwise good reply. Every pipeline call
 therefore goes through :class:`RedactingProvider`, which redacts the reply text before any stage
 parses it, so nothing built from a reply (the tree, the code units, the report) can hold a secret;
-and the session log redacts every event it writes (:mod:`lan2cb.runtime.session`).
+the session log redacts every event it writes (:mod:`lan2cb.runtime.session`), and every other
+writer of a run (``result.json``, ``report.html``, the plan files, the MCAP export, the console)
+redacts what it writes, which also catches a key a code unit joins at run time.
 """
 
 from __future__ import annotations
 
 import dataclasses
+import functools
 import os
 import re
+import unicodedata
 from collections.abc import Iterable, Mapping
+from types import MappingProxyType
 from typing import Any
 
 from ..errors import LLMError
@@ -41,6 +52,13 @@ _SK_HINT = re.compile(r"\bsk-")
 _SK_HINT_JSON = re.compile(r"(?:\b|\\(?:[bfnrt]|u[0-9a-fA-F]{4}))sk-")
 """The same inside JSON text, where the character before the key may be an escape (``\\n``)."""
 
+_ESCAPE_HINTS = ("\\", "%", "&")
+"""Every escaped form of a character starts with one of these: text holding none of them can
+hold a secret only in clear (found by a substring scan)."""
+
+_HTML_NAMES = MappingProxyType({"&": "amp", "<": "lt", ">": "gt", '"': "quot", "'": "apos"})
+"""The named HTML entities of the characters an HTML escaper writes as names."""
+
 __all__ = [
     "REDACTED",
     "RedactingProvider",
@@ -48,6 +66,7 @@ __all__ = [
     "may_hold_secret",
     "redact",
     "redact_data",
+    "secret_pattern",
     "secret_values",
 ]
 
@@ -93,13 +112,88 @@ def secret_values(*groups: Iterable[Any]) -> tuple[str, ...]:
     return tuple(sorted(values, key=lambda s: (-len(s), s)))
 
 
+def _hex(value: int, width: int = 0) -> str:
+    """A regex for ``value`` in hex digits of either case, zero-padded to ``width``."""
+    return "".join(f"[{d}{d.upper()}]" if d.isalpha() else d for d in f"{value:0{width}x}")
+
+
+def _char_forms(ch: str) -> list[str]:
+    """Regexes for one character in clear and in every escaped form, one per leading character
+    (the character itself, a backslash, ``%``, ``&``), each starting with that literal character
+    so that the compiled regex skips every other position of a text at C speed."""
+    code = ord(ch)
+    slash: list[str] = []  # after one backslash or more (a JSON text of Python text)
+    if not ch.isalnum():
+        slash.append(re.escape(ch))  # \" \/ \- ...
+    if code <= 0xFFFF:
+        slash.append(f"u{_hex(code, 4)}")
+    else:  # JSON writes it as a UTF-16 surrogate pair
+        high, low = 0xD800 + ((code - 0x10000) >> 10), 0xDC00 + ((code - 0x10000) & 0x3FF)
+        slash.append(f"u{_hex(high, 4)}\\\\+u{_hex(low, 4)}")
+    slash += [f"u\\{{0*{_hex(code)}\\}}", f"U{_hex(code, 8)}"]  # JavaScript's \u{73}; Python's
+    if code <= 0xFF:
+        slash.append(f"x{_hex(code, 2)}")
+    if code <= 0o777:
+        octal = f"{code:o}"
+        slash.append(f"0{{0,{3 - len(octal)}}}{octal}" if len(octal) < 3 else octal)
+    name = unicodedata.name(ch, "")
+    if name:
+        slash.append(f"N\\{{(?i:{re.escape(name)})\\}}")
+    utf8 = ch.encode("utf-8", "surrogatepass")
+    percent = "".join(f"{'' if i == 0 else '%'}(?:25)*{_hex(b, 2)}" for i, b in enumerate(utf8))
+    amp = [f"#0*{code};?", f"#[xX]0*{_hex(code)};?"]
+    if ch in _HTML_NAMES:
+        amp.append(f"{_HTML_NAMES[ch]};")
+    return [
+        re.escape(ch),
+        r"\\\\*(?:" + "|".join(slash) + ")",
+        "%" + percent,
+        "&(?:" + "|".join(amp) + ")",
+    ]
+
+
+@functools.lru_cache(maxsize=64)
+def _forms_regex(secrets: tuple[str, ...]) -> re.Pattern[str] | None:
+    """One compiled regex finding any of ``secrets`` (longest first) in clear or escaped forms.
+
+    Every top-level alternative starts with a literal character (one per form of a secret's first
+    character), so the regex engine tests only positions holding one of a few characters."""
+    if not secrets:
+        return None
+    alternatives = []
+    for secret in secrets:
+        rest = "".join("(?:" + "|".join(_char_forms(c)) + ")" for c in secret[1:])
+        alternatives += [first + rest for first in _char_forms(secret[0])]
+    return re.compile("|".join(alternatives))
+
+
+def secret_pattern(secrets: Iterable[str]) -> re.Pattern[str] | None:
+    """The compiled regex :func:`redact` uses to find ``secrets`` in clear and escaped forms.
+
+    Each character of a secret may be written in clear or escaped (JSON/Python ``\\u0073``,
+    ``\\x73``, ``\\U00000073``, octal ``\\163``, ``\\N{...}``, backslashes doubled or not; URL
+    ``%73`` in either hex case, ``%2573``; HTML ``&#115;``, ``&#x73;``, ``&amp;``), each
+    character independently. The regex is built once per set of secrets (cached).
+
+    Args:
+        secrets: exact secret values (values shorter than 8 characters are ignored).
+
+    Returns:
+        The regex, or None when there is no usable secret.
+
+    Example:
+        secret_pattern(["sk-abcdefgh"]).search("\\\\u0073k-abcdefgh")  # a match
+    """
+    return _forms_regex(secret_values(secrets))
+
+
 def may_hold_secret(text: str, secrets: Iterable[str] = (), *, json_text: bool = False) -> bool:
     """Whether :func:`redact` could change ``text`` (a cheap test: substring scans, and a regex
-    search only where ``sk-`` occurs).
+    search only where an escape could hide a secret or ``sk-`` occurs).
 
     Args:
         text: any text.
-        secrets: exact secret values, as they appear in ``text``.
+        secrets: secret values; found in clear and in escaped forms (so also inside JSON text).
         json_text: ``text`` is JSON, to be redacted string by string once decoded (a key may
             follow an escape such as ``\\n``).
 
@@ -111,8 +205,13 @@ def may_hold_secret(text: str, secrets: Iterable[str] = (), *, json_text: bool =
         if may_hold_secret(line, secrets):
             line = redact(line, secrets)
     """
-    if any(s in text for s in secrets):
+    values = secret_values(secrets)
+    if any(s in text for s in values):
         return True
+    if values and any(h in text for h in _ESCAPE_HINTS):
+        pattern = _forms_regex(values)
+        if pattern is not None and pattern.search(text) is not None:
+            return True
     if "sk-" in text and (_SK_HINT_JSON if json_text else _SK_HINT).search(text) is not None:
         return True
     return "bearer" in text.lower()
@@ -120,6 +219,10 @@ def may_hold_secret(text: str, secrets: Iterable[str] = (), *, json_text: bool =
 
 def redact(text: str, secrets: Iterable[str] = ()) -> str:
     """``text`` with every secret value, bearer token and ``sk-...`` key replaced by ``[REDACTED]``.
+
+    A known secret is found in clear and in escaped forms, and mixtures of them (see
+    :func:`secret_pattern`); the whole occurrence is replaced. Text without a backslash, ``%`` or
+    ``&`` is only scanned for the secrets in clear.
 
     Args:
         text: any text (an error message, a log line, a reply).
@@ -131,12 +234,20 @@ def redact(text: str, secrets: Iterable[str] = ()) -> str:
     Example:
         safe = redact(str(exc), known_secrets())
     """
-    for s in sorted(
-        {s for s in secrets if s and len(s) >= MIN_SECRET_LENGTH}, key=len, reverse=True
-    ):
-        text = text.replace(s, REDACTED)
-    text = _PATTERNS[0].sub(lambda m: f"{m.group(1)} {REDACTED}", text)
-    return _PATTERNS[1].sub(REDACTED, text)
+    return _redact(text, secret_values(secrets))
+
+
+def _redact(text: str, values: tuple[str, ...]) -> str:
+    for s in values:
+        if s in text:
+            text = text.replace(s, REDACTED)
+    if values and any(h in text for h in _ESCAPE_HINTS):
+        pattern = _forms_regex(values)
+        if pattern is not None:
+            text = pattern.sub(REDACTED, text)
+    if "bearer" in text.lower():
+        text = _PATTERNS[0].sub(lambda m: f"{m.group(1)} {REDACTED}", text)
+    return _PATTERNS[1].sub(REDACTED, text) if "sk-" in text else text
 
 
 def redact_data(data: Any, secrets: Iterable[str] = ()) -> Any:
@@ -152,15 +263,15 @@ def redact_data(data: Any, secrets: Iterable[str] = ()) -> Any:
     Example:
         record = redact_data(record, known_secrets())
     """
-    return _redact_data(data, tuple(secrets))
+    return _redact_data(data, secret_values(secrets))
 
 
 def _redact_data(data: Any, secrets: tuple[str, ...]) -> Any:
     if isinstance(data, str):
-        return redact(data, secrets)
+        return _redact(data, secrets)
     if isinstance(data, dict):
         return {
-            (redact(k, secrets) if isinstance(k, str) else k): _redact_data(v, secrets)
+            (_redact(k, secrets) if isinstance(k, str) else k): _redact_data(v, secrets)
             for k, v in data.items()
         }
     if isinstance(data, list | tuple):

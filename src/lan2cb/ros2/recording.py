@@ -14,7 +14,8 @@ run started), and its ROS stamp is that same time:
   session log: ``{"t", "why", "statuses": {idx: status}, "text"}``.
 * ``/lan2cb/events`` (``std_msgs/msg/String``): the session log's line of each run event
   (:data:`RUN_EVENTS`; LLM exchanges, the configuration and the analysis are left out). The log is
-  redacted as it is written, so no secret reaches the recording.
+  redacted as it is written, and every text is redacted again as it is exported (the secrets of
+  the exporting environment, in clear or escaped), so no secret reaches the recording.
 
 The messages are encoded by ``mcap-ros2-support`` from plain dicts, so the export needs only the
 ``mcap`` and ``mcap-ros2-support`` packages of the ``ros2`` extra, not ``cyclonedds``.
@@ -27,7 +28,7 @@ import json
 import math
 import os
 import zipfile
-from collections.abc import Callable, Iterator
+from collections.abc import Callable, Iterable, Iterator
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
@@ -35,6 +36,7 @@ from typing import Any
 import numpy as np
 
 from ..errors import Lan2cbError
+from ..llm.redact import known_secrets, redact, redact_data, secret_values
 from ..runtime.folder import RunFiles
 from ..sim import Trajectory
 from . import INSTALL_HINT, MissingExtraError
@@ -124,7 +126,11 @@ def _default_namespace(robot_id: int) -> str:
 
 
 def export_mcap(
-    run_dir: str | Path, out: str | Path, *, namespace_of: Callable[[int], str] | None = None
+    run_dir: str | Path,
+    out: str | Path,
+    *,
+    namespace_of: Callable[[int], str] | None = None,
+    secrets: Iterable[str] | None = None,
 ) -> ExportSummary:
     """Write a run folder as a ROS 2 MCAP recording (see the module docstring for the topics).
 
@@ -135,6 +141,8 @@ def export_mcap(
         run_dir: a run folder written by ``lan2cb run`` (with ``trajectory.npz``).
         out: the ``.mcap`` file to write (its folder must exist).
         namespace_of: robot id -> its ROS 2 namespace (default ``robot<id>``).
+        secrets: the secret values redacted from every text written (the environment's when
+            None), in clear or escaped, on top of the session log's own redaction.
 
     Returns:
         The file, the number of messages per topic and the simulated duration.
@@ -156,7 +164,9 @@ def export_mcap(
     ns_of = namespace_of or _default_namespace
     spaces = [ns_of(int(rid)).strip("/") for rid in traj.robot_ids]
     frames = _frame_messages(traj, _frame_nanos(traj, files.trajectory), spaces)
-    messages = _merged(frames, _session_messages(events))
+    values = secret_values(known_secrets() if secrets is None else secrets)
+    texts = ((ns, topic, redact(text, values)) for ns, topic, text in _session_messages(events))
+    messages = _merged(frames, texts)
     counts: dict[str, int] = {}
     span: list[int] = []  # the earliest and latest log times written
     tmp = target.with_name(f".{target.name}.{os.getpid()}.partial")
@@ -171,7 +181,7 @@ def export_mcap(
                                      sequence=sequence)  # fmt: skip
                 counts[topic] = sequence + 1
                 span[:] = [min(span[0], ns), max(span[1], ns)] if span else [ns, ns]
-            writer.add_metadata("lan2cb", _metadata(files, traj, events))
+            writer.add_metadata("lan2cb", redact_data(_metadata(files, traj, events), values))
             writer.finish()
         os.replace(tmp, target)
     except OSError as exc:

@@ -21,11 +21,13 @@ from __future__ import annotations
 import os
 import re
 import stat
+from collections.abc import Iterable
 from dataclasses import dataclass, field
 from pathlib import Path
 
-from ..bt import Node, parse_tree, save_tree
+from ..bt import Node, parse_tree
 from ..errors import Problem, ValidationError
+from ..llm.redact import known_secrets, redact, secret_values
 from ..sandbox.gate import MAX_SOURCE_CHARS, UnitKind
 from ..sandbox.snapshot import node_group
 
@@ -132,13 +134,33 @@ class Plan:
     def add(self, unit: Unit) -> None:
         self.units[unit.unit_id] = unit
 
-    def save(self, folder: str | Path) -> None:
-        """Write ``bt.json`` and every unit as a ``.py`` file into ``folder``."""
+    def save(self, folder: str | Path, secrets: Iterable[str] | None = None) -> None:
+        """Write ``bt.json`` and every unit as a ``.py`` file into ``folder``, secrets redacted
+        (:func:`write_plan_file`).
+
+        Args:
+            folder: the plan folder (created).
+            secrets: the secret values to redact; the environment's when None.
+        """
         out = Path(folder)
         out.mkdir(parents=True, exist_ok=True)
-        save_tree(self.tree, out / "bt.json")
+        values = secret_values(known_secrets() if secrets is None else secrets)
+        write_plan_file(out / "bt.json", self.tree.to_json(indent=2) + "\n", values)
         for unit in self.units.values():
-            (out / unit.filename).write_text(unit.source, encoding="utf-8")
+            write_plan_file(out / unit.filename, unit.source, values)
+
+
+def write_plan_file(path: Path, text: str, secrets: Iterable[str]) -> None:
+    """Write one plan file (``bt.json`` or a unit) with every secret redacted, in clear or
+    escaped (:func:`lan2cb.llm.redact.redact`): a reply may have carried the key into a task
+    name or a unit's source.
+
+    Args:
+        path: the file.
+        text: its text.
+        secrets: the secret values to redact.
+    """
+    path.write_text(redact(text, secrets), encoding="utf-8")
 
 
 def load_plan(folder: str | Path, *, complete: bool = True) -> Plan:

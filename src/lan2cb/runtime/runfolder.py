@@ -27,6 +27,7 @@ import yaml
 from ..behaviors.packs import Pack, absolute_spec, mission_packs
 from ..bt import Node, tree_from_data
 from ..errors import Interrupted, Lan2cbError, Problem, ValidationError
+from ..llm.redact import known_secrets, redact_data, secret_values
 from ..mission import Mission, load_mission, mission_path
 from ..sandbox import Sandbox
 from ..sandbox.limits import RunLimits
@@ -35,7 +36,7 @@ from ..viz.animation import StatusFrame, save_gif
 from .executive import Executive, Replanner, RunOutcome, UnitSource, timeline_frame
 from .folder import RunFiles, RunLock, claim_run_folder
 from .outcome import stopped_frame
-from .plan import Plan, load_plan
+from .plan import Plan, load_plan, write_plan_file
 from .plant import Plant
 from .record import EMPTY_LLM, apply_oracle, failed_record, mission_to_data, result_record
 from .session import SessionLog, read_session
@@ -197,7 +198,7 @@ def _execute(
                     plant=plant,
                 )  # fmt: skip
                 outcome = executive.run(max_time=max_time, max_wall=max_wall)
-                save_final_plan(outcome, files.plan)
+                save_final_plan(outcome, files.plan, log.secrets)
                 traj = executive.sim.trajectory
                 traj.save(files.trajectory)
                 record = result_record(mission, outcome, seed=executive.sim.seed)
@@ -213,18 +214,21 @@ def _execute(
             record["packs"] = [p.to_data() for p in packs]
         if finalize is not None:
             finalize(outcome, record)
-    _write_record(files, record)
+    _write_record(files, record, log.secrets)
     if outcome is not None and traj is not None and gif:
         skipped = _draw_gif(mission, traj, outcome.timeline, files, stop)
         if skipped:
             record["gif_skipped"] = skipped
-            _write_record(files, record)
-    write_report_if_available(files.root)
+            _write_record(files, record, log.secrets)
+    write_report_if_available(files.root, log.secrets)
     return outcome, record
 
 
-def _write_record(files: RunFiles, record: dict[str, Any]) -> None:
-    files.result.write_text(json.dumps(record, indent=2) + "\n", encoding="utf-8")
+def _write_record(files: RunFiles, record: dict[str, Any], secrets: Sequence[str]) -> None:
+    """Write ``result.json``, every string in it redacted (a give-up message may repeat a reply,
+    a fault message may hold a key a unit joined at run time)."""
+    safe = redact_data(record, secrets)
+    files.result.write_text(json.dumps(safe, indent=2) + "\n", encoding="utf-8")
 
 
 def _draw_gif(
@@ -259,16 +263,20 @@ def _preload_gif_modules() -> None:
     import PIL.GifImagePlugin  # noqa: F401
 
 
-def save_final_plan(outcome: RunOutcome, folder: Path) -> None:
+def save_final_plan(
+    outcome: RunOutcome, folder: Path, secrets: Sequence[str] | None = None
+) -> None:
     """Write the final plan into ``plan/``: the final tree and the units of its nodes; units of
-    nodes a replan replaced go to ``plan/superseded/NNN_<unit file>`` (NNN: deployment order)."""
+    nodes a replan replaced go to ``plan/superseded/NNN_<unit file>`` (NNN: deployment order).
+    Every file is written with ``secrets`` redacted (the environment's when None)."""
     units, superseded = outcome.plan_units()
-    Plan(outcome.tree, units).save(folder)
+    values = secret_values(known_secrets() if secrets is None else secrets)
+    Plan(outcome.tree, units).save(folder, values)
     if superseded:
         old = folder / "superseded"
         old.mkdir(exist_ok=True)
         for d in superseded:
-            (old / f"{d.seq:03d}_{d.unit.filename}").write_text(d.unit.source, encoding="utf-8")
+            write_plan_file(old / f"{d.seq:03d}_{d.unit.filename}", d.unit.source, values)
 
 
 def run_plan_folder(
@@ -365,13 +373,14 @@ def render(run_dir: str | Path, *, gif: bool = True, stop: StopRequest | None = 
     return written
 
 
-def write_report_if_available(run_dir: Path) -> list[Path]:
-    """Write ``report.html`` into a run folder (the report renderer lives in :mod:`lan2cb.viz`)."""
+def write_report_if_available(run_dir: Path, secrets: Sequence[str] | None = None) -> list[Path]:
+    """Write ``report.html`` into a run folder (the report renderer lives in :mod:`lan2cb.viz`),
+    ``secrets`` redacted (the environment's when None)."""
     try:
         from ..viz.report import write_report
     except ImportError:  # pragma: no cover - the report module ships with the package
         return []
-    return [write_report(run_dir)]
+    return [write_report(run_dir, secrets=secrets)]
 
 
 def __getattr__(name: str) -> Any:

@@ -2,7 +2,8 @@
 
 A run killed mid-way leaves every event written so far readable. No event holds a secret: every
 string of every event (the LLM exchanges, the analysis, the trees, the deployed code, the errors)
-goes through :func:`lan2cb.llm.redact.redact` with the secrets known when the log was opened.
+goes through :func:`lan2cb.llm.redact.redact` with the secrets known when the log was opened, so
+a secret is found in clear and in escaped forms (``\\u0073k-...``, ``%73k-...``, ``&#115;k-...``).
 """
 
 from __future__ import annotations
@@ -66,9 +67,6 @@ class SessionLog:
         self.path = Path(path)
         self.path.parent.mkdir(parents=True, exist_ok=True)
         self._secrets = secret_values(known_secrets() if secrets is None else secrets)
-        # each secret as it appears inside a JSON line (escaping is per character), to test a
-        # whole line at once: most events hold no secret and are written after one scan
-        self._needles = tuple(json.dumps(s)[1:-1] for s in self._secrets)
         self._file: TextIO | None = self.path.open("a", encoding="utf-8")
         self._seq = 0
         self.observer = observer
@@ -91,7 +89,9 @@ class SessionLog:
         record = {"event": event, "seq": self._seq, "wall": round(time.time(), 3)}
         record.update(_jsonable(fields))
         line = json.dumps(record, separators=(",", ":"))
-        if may_hold_secret(line, self._needles, json_text=True):
+        # one scan of the whole line (the secrets in clear or escaped, JSON's escaping too):
+        # most events hold no secret and are written at once
+        if may_hold_secret(line, self._secrets, json_text=True):
             record = redact_data(record, self._secrets)
             line = json.dumps(record, separators=(",", ":"))
         self._file.write(line + "\n")
@@ -99,6 +99,11 @@ class SessionLog:
         self._seq += 1
         if self.observer is not None:
             self.observer(record)
+
+    @property
+    def secrets(self) -> tuple[str, ...]:
+        """The secret values this log redacts (the other writers of a run redact them too)."""
+        return self._secrets
 
     def close(self) -> None:
         """Close the file (writing afterwards raises ValueError); closing twice is fine."""

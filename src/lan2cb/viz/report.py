@@ -18,12 +18,14 @@ import base64
 import json
 import tempfile
 from collections import defaultdict
+from collections.abc import Iterable
 from pathlib import Path
 from typing import Any
 
 from jinja2 import Environment, PackageLoader, StrictUndefined
 
 from ..errors import Lan2cbError
+from ..llm.redact import known_secrets, redact
 from ..runtime.session import read_session
 from ..textsafe import terminal_safe
 from ..world.io import parse_yaml
@@ -308,11 +310,14 @@ def load_run(run_dir: Path) -> dict[str, Any]:
     }
 
 
-def write_report(run_dir: Path) -> Path:
-    """Write ``run_dir/report.html``, one self-contained page (no network, no scripts).
+def write_report(run_dir: Path, *, secrets: Iterable[str] | None = None) -> Path:
+    """Write ``run_dir/report.html``, one self-contained page (no network, no scripts), with
+    every secret redacted from the rendered page, in clear or escaped (the page repeats fault
+    messages, give-up messages and LLM text; :func:`lan2cb.llm.redact.redact`).
 
     Args:
         run_dir: the run folder to report on.
+        secrets: the secret values to redact; the environment's when None.
 
     Returns:
         The path of the written ``report.html``.
@@ -326,6 +331,7 @@ def write_report(run_dir: Path) -> Path:
     run_dir = Path(run_dir)
     html = environment().get_template("report.html.j2").render(**load_run(run_dir))
     html = terminal_safe(html.replace("\r\n", "\n"))  # no raw control characters in the file
+    html = redact(html, known_secrets() if secrets is None else secrets)
     out = run_dir / REPORT_NAME
     out.write_text(html, encoding="utf-8")
     return out
