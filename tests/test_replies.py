@@ -206,6 +206,51 @@ def test_status_replies() -> None:
         assert problems(accept_statuses, tree, 3, "Success", reply) == [expected], reply
 
 
+def test_ready_actions_never_drive_one_robot_twice() -> None:
+    """Under --faithful the model picks the ready actions: two that drive one robot (or one that
+    drives a robot a running action drives) are refused, whatever the structure says."""
+    tree = paper_tree()
+    assert problems(accept_ready, tree, '{"ready": [3, 5]}') == [
+        "ready[1]: node 5 drives robot 0, which node 3 also drives (it is ready): a robot can "
+        "follow one action at a time, so name only one of them"
+    ]
+    running = start(tree, [3])
+    assert problems(accept_ready, running, '{"ready": [5]}') == [
+        "ready[0]: node 5 drives robot 0, which node 3 also drives (it is running): a robot can "
+        "follow one action at a time, so name only one of them"
+    ]
+    assert [n.idx for n in accept_ready(running, '{"ready": [3, 4]}')] == [3, 4]
+
+
+def test_statuses_that_break_the_trees_rules_are_refused() -> None:
+    """A status update that sets a finished action back to Idle, beside an unfinished one that
+    drives the same robot under a Parallel, is refused like a tree that broke the rule."""
+    tree = tree_from_data(composite(
+        "Parallel", 1, "all",
+        action(2, "first", [0]), action(3, "second", [0]), action(4, "other", [1]),
+    ))  # fmt: skip
+    tree.find(2).status = "Success"
+    tree.find(4).status = "Running"
+    found = problems(accept_statuses, tree, 4, "Success", '{"statuses": {"2": "Idle"}}')
+    assert len(found) == 1 and "robot 0 is also driven by" in found[0], found
+    assert accept_statuses(tree, 4, "Success", '{"statuses": {}}').find(4).status == "Success"
+
+
+@pytest.mark.parametrize("reply", [
+    '{"ready": [' + "7" * 5000 + "]}",
+    '{"ready": ["' + "7" * 5000 + '"]}',
+    '{"ready": [18446744073709551617]}',
+    '{"ready": [1000000001]}',
+    '{"ready": [-3]}',
+    '{"ready": [1e400]}',
+    '{"ready": ' + "[" * 5000 + "]" * 5000 + "}",
+    '{"ready": [3], "x": ' + "[" * 150 + "]" * 150 + "}",
+])  # fmt: skip
+def test_numbers_and_depth_beyond_the_limits_are_problems_not_crashes(reply: str) -> None:
+    found = problems(accept_ready, paper_tree(), reply)
+    assert len(found) == 1 and len(found[0]) < 300, found
+
+
 # ---------------------------------------------------------------- trees
 
 

@@ -20,6 +20,8 @@ __all__ = ["MAX_RANGE_IDS", "IdRangeError", "format_ids", "parse_ids"]
 
 MAX_RANGE_IDS = 100_000
 """Most ids one range text may stand for (``"0-99999999"`` is refused, not expanded)."""
+MAX_ID_DIGITS = 10
+"""Most digits of an id in a range text (ids are at most 10^9)."""
 _PART = re.compile(r"\s*(\d+)\s*(?:(?:-|–|\.\.)\s*(\d+)\s*)?")
 
 
@@ -38,6 +40,10 @@ def _parse_text(text: str) -> list[int]:
             raise IdRangeError(
                 f'{text!r} is not an id range: write ids and ranges like "0-9, 12, 20-29"'
             )
+        long = next((g for g in m.groups() if g is not None and len(g) > MAX_ID_DIGITS), None)
+        if long is not None:
+            raise IdRangeError(f"{long[:12]}... in an id range is not an id (ids have at most "
+                               f"{MAX_ID_DIGITS} digits)")  # fmt: skip
         lo = int(m.group(1))
         hi = int(m.group(2)) if m.group(2) is not None else lo
         if hi < lo:

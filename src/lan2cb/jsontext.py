@@ -1,6 +1,14 @@
 """JSON objects inside LLM text: fenced blocks, prose around the object, precise errors; and the
 pieces every reply model shares: integer ids (:func:`integer_id`) and readable problems of a pydantic
-error (:func:`reply_problems`)."""
+error (:func:`reply_problems`).
+
+Every JSON value a model sends is decoded by :func:`decode_bounded`, which refuses, as one
+readable problem and never as an exception, what no reply schema needs: a reply over
+:data:`MAX_REPLY_CHARS`, nesting deeper than :data:`MAX_DEPTH`, an integer of more than
+:data:`MAX_INT_DIGITS` digits, a number that is not finite, a string over
+:data:`MAX_STRING_CHARS`. Ids and node idx must also lie within 0.. :data:`MAX_ID`
+(:func:`integer_id`). Secrets are redacted from every decoded string (a key the server wrote
+JSON-escaped is in clear only once decoded)."""
 
 from __future__ import annotations
 
@@ -13,7 +21,93 @@ import pydantic
 from pydantic_core import PydanticCustomError
 
 from .errors import Problem, ValidationError
+from .llm.redact import known_secrets, redact_data
 from .world.io import problems_from_pydantic
+
+MAX_REPLY_CHARS = 2_000_000
+"""Longest model reply searched for JSON, characters."""
+MAX_DEPTH = 100
+"""Deepest nesting of arrays and objects in a model's JSON (a tree of 300 nodes needs far less)."""
+MAX_INT_DIGITS = 18
+"""Most digits of an integer in a model's JSON."""
+MAX_STRING_CHARS = 200_000
+"""Longest string (or object key) in a model's JSON, characters."""
+MAX_ID = 10**9
+"""Largest id or node idx a reply may name (the smallest is 0)."""
+
+
+class _Refused(Exception):
+    """A value :func:`decode_bounded` refuses (its message is the reason)."""
+
+
+def _bounded_int(text: str) -> int:
+    digits = len(text) - (text[0] == "-")
+    if digits > MAX_INT_DIGITS:
+        raise _Refused(f"a number of {digits} digits ({text[:12]}...): numbers in a reply have at "
+                       f"most {MAX_INT_DIGITS} digits")  # fmt: skip
+    return int(text)
+
+
+def _finite_float(text: str) -> float:
+    value = float(text)
+    if value - value != 0.0:
+        raise _Refused(f"the number {text[:24]} is too large (not a finite number)")
+    return value
+
+
+def _constant(name: str) -> Any:
+    raise _Refused(f"{name} is not a JSON number")
+
+
+def _check_shape(value: Any) -> None:
+    """Refuse nesting deeper than MAX_DEPTH and strings longer than MAX_STRING_CHARS."""
+    stack = [(value, 1)]
+    while stack:
+        item, depth = stack.pop()
+        if isinstance(item, str):
+            if len(item) > MAX_STRING_CHARS:
+                raise _Refused(f"a string of {len(item)} characters (at most {MAX_STRING_CHARS})")
+            continue
+        if not isinstance(item, dict | list):
+            continue
+        if depth > MAX_DEPTH:
+            raise _Refused(f"the JSON is nested more than {MAX_DEPTH} levels deep")
+        if isinstance(item, dict):
+            stack.extend((k, depth) for k in item)
+            stack.extend((v, depth + 1) for v in item.values())
+        else:
+            stack.extend((v, depth + 1) for v in item)
+
+
+def decode_bounded(text: str) -> Any:
+    """A JSON value of a model's reply, within the limits of this module, secrets redacted.
+
+    Args:
+        text: the JSON text.
+
+    Returns:
+        The value (its strings redacted of the known secrets).
+
+    Raises:
+        json.JSONDecodeError: the text is not JSON.
+        ValidationError: a value beyond the limits (one problem naming it), or nesting too deep
+            for the decoder.
+
+    Example:
+        decode_bounded('{"idx": 1}')  # -> {"idx": 1}
+    """
+    try:
+        value = json.loads(text, parse_int=_bounded_int, parse_float=_finite_float,
+                           parse_constant=_constant)  # fmt: skip
+        _check_shape(value)
+    except _Refused as exc:
+        raise ValidationError([Problem("", str(exc))]) from None
+    except RecursionError:
+        raise ValidationError(
+            [Problem("", f"the JSON is nested more than {MAX_DEPTH} levels deep")]
+        ) from None
+    return redact_data(value, known_secrets())
+
 
 _FENCE = re.compile(r"```[ \t]*([A-Za-z0-9_-]*)[ \t]*\r?\n(.*?)(?:```|\Z)", re.DOTALL)
 
@@ -88,8 +182,8 @@ def _not_in_array(text: str, lo: int, pos: int, what: str) -> Problem | None:
             continue
         end = _balanced_end(text, s, len(text))
         try:
-            value = json.loads(text[s:end]) if end is not None else None
-        except (json.JSONDecodeError, RecursionError):
+            value = decode_bounded(text[s:end]) if end is not None else None
+        except (json.JSONDecodeError, ValidationError):
             value = None
         if isinstance(value, list):
             return Problem("", f"expected one JSON object ({what}), got a JSON array")
@@ -114,11 +208,13 @@ def _first_object(
             problem, size = Problem(f"line {line}, column {col}", reason), hi - s
         else:
             try:
-                value = json.loads(text[s:e])
+                value = decode_bounded(text[s:e])
             except json.JSONDecodeError as err:
                 problem, size = json_error(text, s, err), e - s
-            except RecursionError:
-                problem, size = Problem("", "the JSON is nested too deeply"), e - s
+            except ValidationError as err:
+                line, col = _line_col(text, s)
+                reason = err.problems[0].reason
+                problem, size = Problem(f"line {line}, column {col}", reason), e - s
             else:
                 if isinstance(value, dict):
                     if prefer(value):
@@ -155,6 +251,9 @@ def extract_object(
         ValidationError: no object, an array instead of an object, or invalid JSON (with line,
             column and a short excerpt of ``text``).
     """
+    if len(text) > MAX_REPLY_CHARS:
+        raise ValidationError([Problem("", f"the response is {len(text)} characters long, more "
+                                           f"than the {MAX_REPLY_CHARS} searched for an answer")])  # fmt: skip
     fences = list(_FENCE.finditer(text))
     fences.sort(key=lambda m: m.group(1).lower() != "json")
     regions = [(m.start(2), m.end(2)) for m in fences] + [(0, len(text))]
@@ -175,7 +274,7 @@ ID_ERROR = "lan2cb_id"
 VERBATIM_ERRORS: frozenset[str] = frozenset({ID_ERROR, "lan2cb_reply"})
 """Pydantic error types whose message already names the offending value."""
 
-_DIGITS = re.compile(r"\s*-?\d+\s*")
+_DIGITS = re.compile(rf"\s*-?\d{{1,{MAX_INT_DIGITS}}}\s*")
 
 
 def shown(value: Any, width: int = 60) -> str:
@@ -234,11 +333,17 @@ def integer_id(value: Any, message: str = "must be an integer id") -> int:
     Example:
         integer_id("3")  # -> 3 ; integer_id(True) raises "must be an integer id, got true"
     """
+    number: int | None = None
     if isinstance(value, int) and not isinstance(value, bool):
-        return value
-    if isinstance(value, str) and _DIGITS.fullmatch(value):
-        return int(value)
-    raise PydanticCustomError(ID_ERROR, "{reason}", {"reason": f"{message}, got {shown(value)}"})
+        number = value
+    elif isinstance(value, str) and _DIGITS.fullmatch(value):
+        number = int(value)
+    if number is not None and 0 <= number <= MAX_ID:
+        return number
+    why = f"{message}, got {shown(value)}"
+    if number is not None or (isinstance(value, str) and value.strip().lstrip("-").isdigit()):
+        why += f" (ids and node idx are whole numbers from 0 to {MAX_ID:,})"
+    raise PydanticCustomError(ID_ERROR, "{reason}", {"reason": why})
 
 
 def reply_problems(err: pydantic.ValidationError, prefix: str = "") -> list[Problem]:

@@ -16,7 +16,7 @@ import pydantic
 
 from ..errors import Problem, ValidationError, with_field_hints
 from ..files import read_text
-from ..jsontext import extract_object, json_error, reply_problems
+from ..jsontext import decode_bounded, extract_object, json_error, reply_problems
 from .checks import check_structure
 from .model import Node
 
@@ -180,11 +180,9 @@ def load_tree(path: str | Path) -> Node:
     text = read_text(p)
     try:
         try:
-            data = json.loads(text)
+            data = decode_bounded(text)
         except json.JSONDecodeError as err:
             raise ValidationError([json_error(text, 0, err)]) from None
-        except RecursionError:
-            raise ValidationError([Problem("", "the JSON is nested too deeply")]) from None
         return tree_from_data(data)
     except ValidationError as err:
         raise err.with_file(str(p)) from None

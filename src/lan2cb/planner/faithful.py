@@ -4,12 +4,14 @@ cheaper, and they cannot hallucinate).
 
 The replies are validated as :class:`~lan2cb.planner.replies.ReadyReply` and
 :class:`~lan2cb.planner.replies.StatusReply`; answers that name unknown, non-action or finished
-nodes, or that finish an action that has not finished, are repaired like any other bad answer.
+nodes, that start two actions driving one robot (or one a running action drives), that finish an
+action that has not finished, or whose statuses break the tree's rules (a robot of two unfinished
+actions under a Parallel), are repaired like any other bad answer.
 """
 
 from __future__ import annotations
 
-from ..bt import Node, render_text, tree_from_data
+from ..bt import Node, check_tree, render_text, tree_from_data
 from ..bt.model import STATUSES
 from ..errors import Problem, ValidationError
 from .dialogue import Dialogue
@@ -54,9 +56,34 @@ def accept_ready(tree: Node, text: str) -> list[Node]:
             problems.append(Problem(where, f"node {idx} is already finished ({node.status})"))
         elif node not in nodes:
             nodes.append(node)
+    problems += _shared_robots(tree, nodes)
     if problems:
         raise ValidationError(problems)
     return nodes
+
+
+def _shared_robots(tree: Node, ready: list[Node]) -> list[Problem]:
+    """A problem per ready action that would drive a robot another ready or running action
+    drives (a robot follows one action at a time, whatever the tree's structure allows)."""
+    driver: dict[int, Node] = {}
+    for node in tree.actions():
+        if node.status == "Running" and node not in ready:
+            for robot in node.robot_ids:
+                driver.setdefault(robot, node)
+    problems = []
+    for k, node in enumerate(ready):
+        clash = next(((r, driver[r]) for r in node.robot_ids if r in driver), None)
+        if clash is not None:
+            robot, other = clash
+            how = "is running" if other.status == "Running" and other not in ready else "is ready"
+            problems.append(Problem(
+                f"ready[{k}]",
+                f"node {node.idx} drives robot {robot}, which node {other.idx} also drives (it "
+                f"{how}): a robot can follow one action at a time, so name only one of them",
+            ))  # fmt: skip
+        for robot in node.robot_ids:
+            driver.setdefault(robot, node)
+    return problems
 
 
 def accept_statuses(tree: Node, idx: int, outcome: str, text: str) -> Node:
@@ -107,7 +134,11 @@ def accept_statuses(tree: Node, idx: int, outcome: str, text: str) -> Node:
         node = stack.pop()
         node["status"] = statuses.get(node["idx"], node["status"])
         stack.extend(node.get("children", []))
-    return tree_from_data(data)
+    updated = tree_from_data(data)
+    problems = check_tree(updated)  # (a finished action set back may now share its robots)
+    if problems:
+        raise ValidationError(problems)
+    return updated
 
 
 class FaithfulBookkeeper:
