@@ -10,8 +10,9 @@ from pydantic import Field
 
 from .behaviors.packs import absolute_spec
 from .errors import Problem, ValidationError
-from .world.io import problems_from_pydantic, read_yaml, world_from_data
+from .world.io import problems_from_pydantic, world_from_data
 from .world.model import StrictModel, World
+from .yamltext import read_yaml
 
 
 class Limits(StrictModel):

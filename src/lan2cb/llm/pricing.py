@@ -24,9 +24,8 @@ from pathlib import Path
 from types import MappingProxyType
 from typing import Any
 
-import yaml
-
 from ..errors import Problem, ValidationError
+from ..yamltext import parse_yaml, read_yaml
 from .base import Usage
 from .tokens import split_model
 
@@ -184,7 +183,7 @@ def _parse_table(data: Any, file: str) -> tuple[dict[str, Price], set[str]]:
 @functools.lru_cache(maxsize=1)
 def _package_table() -> tuple[tuple[tuple[str, Price], ...], frozenset[str]]:
     text = (importlib.resources.files("lan2cb.llm") / "prices.yaml").read_text(encoding="utf-8")
-    models, free = _parse_table(yaml.safe_load(text), "lan2cb/llm/prices.yaml")
+    models, free = _parse_table(parse_yaml(text), "lan2cb/llm/prices.yaml")
     return tuple(models.items()), frozenset(free)
 
 
@@ -213,16 +212,8 @@ def load_prices(
     if path is None:
         path = (os.environ if env is None else env).get(PRICES_ENV) or None
     if path is not None:
-        file = str(path)
-        try:
-            data = yaml.safe_load(Path(path).read_text(encoding="utf-8"))
-        except OSError as exc:
-            raise ValidationError(
-                [Problem("", f"cannot read the price file: {exc.strerror}", file)]
-            ) from None
-        except yaml.YAMLError as exc:
-            raise ValidationError([Problem("", f"not valid YAML: {exc}", file)]) from None
-        user_models, user_free = _parse_table(data, file)
+        data = read_yaml(path, what="the price file", allow_empty=True)
+        user_models, user_free = _parse_table(data, str(path))
         models.update(user_models)
         free |= user_free
     return PriceTable(MappingProxyType(models), frozenset(free))

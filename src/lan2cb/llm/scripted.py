@@ -38,9 +38,8 @@ from collections.abc import Iterable
 from pathlib import Path
 from typing import Any
 
-import yaml
-
 from ..errors import Problem, ScriptExhausted, ValidationError
+from ..yamltext import read_yaml
 from .base import Request, Response
 from .codeblocks import code_blocks, join_blocks
 from .usage import estimate_usage
@@ -97,14 +96,7 @@ def load_script(path: str | Path) -> tuple[str, list[tuple[str, str]]]:
         label, responses = load_script("data/missions/A01/reference.yaml")
     """
     file = str(path)
-    try:
-        data = yaml.safe_load(Path(path).read_text(encoding="utf-8"))
-    except OSError as exc:
-        raise ValidationError(
-            [Problem("", f"cannot read the script: {exc.strerror}", file)]
-        ) from None
-    except yaml.YAMLError as exc:
-        raise ValidationError([Problem("", f"not valid YAML: {exc}", file)]) from None
+    data = read_yaml(path, what="the script")
     if not isinstance(data, dict) or not isinstance(data.get("responses"), list):
         raise ValidationError([Problem("responses", "the script needs a 'responses' list", file)])
     problems: list[Problem] = []

@@ -8,8 +8,8 @@ from collections.abc import Mapping, Sequence
 from pathlib import Path
 from typing import Any
 
-import yaml
-
+from ..errors import ValidationError
+from ..yamltext import read_yaml
 from .report import REPORT_NAME, environment
 
 INDEX_NAME = "index.html"
@@ -93,7 +93,10 @@ def _run_row(run: Path, out_dir: Path) -> dict[str, Any]:
         record = loaded if isinstance(loaded, dict) else {}
     mission: Any = {}
     if mission_path.is_file():
-        mission = yaml.safe_load(mission_path.read_text(encoding="utf-8")) or {}
+        try:
+            mission = read_yaml(mission_path, allow_empty=True) or {}
+        except ValidationError:  # a run folder's mission.yaml is lan2cb's; a broken one is left out
+            mission = {}
     mission = mission if isinstance(mission, dict) else {}
     llm = record.get("llm") if isinstance(record.get("llm"), dict) else {}
     report = run / REPORT_NAME

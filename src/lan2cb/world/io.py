@@ -1,4 +1,6 @@
-"""Reading and writing worlds: YAML in, validated :class:`World` out, with clear errors."""
+"""Reading and writing worlds: YAML in (through the bounded loader of :mod:`lan2cb.yamltext`,
+re-exported here as :func:`parse_yaml` and :func:`read_yaml`), validated :class:`World` out, with
+clear errors."""
 
 from __future__ import annotations
 
@@ -10,9 +12,23 @@ import pydantic
 import yaml
 
 from ..errors import Problem, ValidationError
-from ..files import read_text
+from ..yamltext import parse_yaml, read_yaml
 from .checks import SceneParts, check_parts, check_world
 from .model import Arena, Obstacle, Region, Robot, StrictModel, World, WorldObject
+
+__all__ = [
+    "format_loc",
+    "load_world",
+    "parse_yaml",
+    "problems_from_pydantic",
+    "read_yaml",
+    "save_world",
+    "scene_parts",
+    "world_from_data",
+    "world_json_schema",
+    "world_json_schema_text",
+    "world_to_data",
+]
 
 _ITEM_MODELS: dict[str, type[StrictModel]] = {
     "robots": Robot,
@@ -55,37 +71,6 @@ def problems_from_pydantic(err: pydantic.ValidationError, prefix: str = "") -> l
             reason = msg if isinstance(got, dict | list) or got is None else f"{msg} (got {got!r})"
         problems.append(Problem(path, reason))
     return problems
-
-
-def parse_yaml(text: str) -> Any:
-    """``yaml.safe_load(text)``, faster: libyaml's parser where PyYAML has it (about 3x faster on a
-    10,000-robot world) with PyYAML's own safe constructors. Text it rejects is parsed again by
-    PyYAML's pure-Python parser, so what is accepted and the errors raised are PyYAML's.
-
-    Raises:
-        yaml.YAMLError: the text is not YAML.
-    """
-    fast = getattr(yaml, "CSafeLoader", None)
-    if fast is not None:
-        try:
-            return yaml.load(text, Loader=fast)
-        except yaml.YAMLError:
-            pass
-    return yaml.safe_load(text)
-
-
-def read_yaml(path: str | Path) -> Any:
-    """Parse a YAML file (:func:`parse_yaml`); a syntax error becomes a :class:`ValidationError`
-    naming the line."""
-    p = Path(path)
-    text = read_text(p)
-    try:
-        return parse_yaml(text)
-    except yaml.YAMLError as exc:
-        mark = getattr(exc, "problem_mark", None)
-        where = f"line {mark.line + 1}, column {mark.column + 1}" if mark else ""
-        reason = getattr(exc, "problem", None) or str(exc)
-        raise ValidationError([Problem(where, f"YAML syntax error: {reason}", str(p))]) from None
 
 
 def _valid(model: type[StrictModel], data: Any) -> Any:
@@ -145,7 +130,7 @@ def world_from_data(data: Any, prefix: str = "", *, checked: bool = False) -> Wo
             skipped. Never for data from a file, a user or a model.
 
     Example:
-        world = world_from_data(yaml.safe_load(text))
+        world = world_from_data(parse_yaml(text))
     """
     if not isinstance(data, dict):
         raise ValidationError([Problem(prefix, "expected a mapping with 'arena' and 'robots'")])
