@@ -131,7 +131,7 @@ def read_exchanges(path: str | Path) -> list[tuple[Request, Response]]:
             continue
         try:
             event = json.loads(line)
-        except json.JSONDecodeError:
+        except (ValueError, RecursionError):  # not JSON, a number past 4300 digits, too deep
             if n == len(lines):  # a torn last line (a run killed mid-write)
                 break
             raise ValidationError([Problem(f"line {n}", "not valid JSON", file)]) from None

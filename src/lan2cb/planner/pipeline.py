@@ -237,9 +237,14 @@ def replay_llm_run(
     if result_path.is_file():
         import json
 
-        recorded = json.loads(result_path.read_text(encoding="utf-8"))
+        try:
+            recorded = json.loads(result_path.read_text(encoding="utf-8"))
+        except (OSError, ValueError, RecursionError):  # a damaged result.json: no oracle then
+            recorded = {}
+        recorded = recorded if isinstance(recorded, dict) else {}
         oracle_path = recorded.get("oracle")
-        oracle = Path(oracle_path) if oracle_path and Path(oracle_path).is_file() else None
+        if isinstance(oracle_path, str) and oracle_path and Path(oracle_path).is_file():
+            oracle = Path(oracle_path)
     source = config.get("source")
     return run_mission(
         mission, ReplayProvider(run_dir / "session.jsonl"), out, options=options, oracle=oracle,

@@ -89,7 +89,10 @@ def _run_row(run: Path, out_dir: Path) -> dict[str, Any]:
     result_path, mission_path = run / "result.json", run / "mission.yaml"
     record: dict[str, Any] = {}
     if result_path.is_file():
-        loaded = json.loads(result_path.read_text(encoding="utf-8"))
+        try:
+            loaded = json.loads(result_path.read_text(encoding="utf-8"))
+        except (OSError, ValueError, RecursionError):  # a damaged result.json: the row says so
+            loaded = {"stop_reason": "unreadable result.json"}
         record = loaded if isinstance(loaded, dict) else {}
     mission: Any = {}
     if mission_path.is_file():
