@@ -1,8 +1,10 @@
-"""Redaction speed on a 1 MB reply: prints ``case=<name> ms=<new> plain_ms=<plain> ratio=<r>``.
+"""Redaction speed on a 1 MB reply: prints
+``case=<name> ms=<new> plain_ms=<plain> ratio=<new/plain> replace_ms=<str.replace only>``.
 
 ``plain`` is redaction as it was before escaped forms were searched (each secret replaced in
 clear, then the bearer and ``sk-`` patterns); ``new`` is :func:`lan2cb.llm.redact.redact`, which
-also finds the secrets JSON-, Python-, URL- and HTML-escaped, in any mixture.
+also finds the secrets JSON-, Python-, URL- and HTML-escaped, in any mixture; ``replace`` is only
+the clear-text replacement of the secrets (the least any redaction costs), for scale.
 
 Cases (two secrets, as a run usually has: the API key and a proxy token):
 - ``prose_no_hint``: 1 MB of reply prose without a backslash, ``%`` or ``&`` (the fast path: one
@@ -49,6 +51,13 @@ def plain(text: str, secrets: Iterable[str]) -> str:
     return _SK.sub(REDACTED, text)
 
 
+def replace_only(text: str, secrets: Iterable[str]) -> str:
+    """Only the secrets in clear replaced (no patterns, no escaped forms)."""
+    for s in secrets:
+        text = text.replace(s, REDACTED)
+    return text
+
+
 def forms(key: str) -> list[str]:
     """The key in clear, JSON-escaped, Python-escaped, URL-encoded, HTML and mixed."""
     return [
@@ -88,8 +97,9 @@ def main() -> None:
     }
     for name, text in cases.items():
         assert SECRETS[0] not in redact(text, SECRETS)
-        new, old = best_ms(redact, text), best_ms(plain, text)
-        print(f"case={name} ms={new:.2f} plain_ms={old:.2f} ratio={new / old:.2f}")
+        new, old, least = best_ms(redact, text), best_ms(plain, text), best_ms(replace_only, text)
+        print(f"case={name} ms={new:.2f} plain_ms={old:.2f} ratio={new / old:.2f} "
+              f"replace_ms={least:.2f}")  # fmt: skip
 
 
 if __name__ == "__main__":

@@ -18,7 +18,14 @@ import pytest
 
 import mutations as mut
 from fake_openai import FakeReply
-from lan2cb.llm.redact import REDACTED, may_hold_secret, redact, redact_data, secret_pattern
+from lan2cb.llm.redact import (
+    FORMS_PREFIX,
+    REDACTED,
+    may_hold_secret,
+    redact,
+    redact_data,
+    secret_pattern,
+)
 from lan2cb.runtime.session import SessionLog, read_session
 
 KEY = "sk-test-PLANTED-1234567890"
@@ -38,7 +45,6 @@ def forms(key: str) -> dict[str, str]:
         "python_x": "".join(f"\\x{ord(c):02x}" for c in key),
         "python_U": "".join(f"\\U{ord(c):08x}" for c in key),
         "python_octal": "".join(f"\\{ord(c):03o}" for c in key),
-        "python_name": "\\N{LATIN SMALL LETTER S}" + key[1:],
         "doubled_backslash": "\\\\u0073" + key[1:],
         "url_lower": "".join(f"%{b:02x}" for b in key.encode()),
         "url_upper": urllib.parse.quote(key, safe="").replace("-", "%2D"),
@@ -107,6 +113,16 @@ def test_one_cached_regex_per_secret_set() -> None:
     assert first is secret_pattern(["tok_PLANTED_abcdefghij", KEY])  # the same set, any order
     assert secret_pattern(["short"]) is None
     assert first is not None and first.search("\\x73k-test-PLANTED-1234567890")
+
+
+def test_a_long_token_is_found_by_its_first_characters_in_any_form() -> None:
+    token = "eyJhbGciOiJIUzI1NiJ9." + "abcdefghij" * 100  # a 1,021-character token
+    escaped = "".join(f"\\u{ord(c):04x}" for c in token[:80]) + token[80:]
+    assert redact(f'{{"t": "{escaped}", "n": 1}}', [token]) == f'{{"t": "{REDACTED}", "n": 1}}'
+    assert redact(f"<{urllib.parse.quote(token[:70])}{token[70:]}>", [token]) == f"<{REDACTED}>"
+    long, prefix = secret_pattern([token]), secret_pattern([token[:FORMS_PREFIX]])
+    assert long is not None and prefix is not None  # the regex grows no further past the prefix
+    assert len(long.pattern) <= len(prefix.pattern) + 50
 
 
 def test_redact_data_finds_forms_in_every_string() -> None:
@@ -228,12 +244,13 @@ def test_a_key_in_a_rejected_unit_and_its_give_up_message_reaches_no_file(tmp_pa
     assert f"auth failed: {REDACTED} (line 3))" in run.output
 
 
-@pytest.mark.parametrize("stage", ["dependencies", "tree", "ready"])
+@pytest.mark.parametrize("stage", ["dependencies", "tree", "ready", "status"])
 def test_give_up_messages_of_json_stages_hold_no_key(stage: str, tmp_path: Path) -> None:
     text = {
         "dependencies": '{"tasks": "KEYHERE", "dependencies": []}',
         "tree": '{"idx": "KEYHERE", "node_type": "Sequence", "children": []}',
         "ready": '{"ready": ["KEYHERE"]}',
+        "status": '{"statuses": {"1": "KEYHERE"}}',
     }[stage].replace("KEYHERE", _escaped(KEY))
     run = _run([_reply(stage, text, "reject", n=2)], tmp_path, repairs=1)
     record = run.record or {}

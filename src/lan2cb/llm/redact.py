@@ -6,10 +6,13 @@ exception, a log record or the session log, it goes through :func:`redact`, whic
 known secret values and anything shaped like a bearer token or an OpenAI key with ``[REDACTED]``.
 
 A known secret is found in clear and in escaped forms, character by character and in any mixture
-(:func:`secret_pattern`): JSON and Python ``\\u0073`` / ``\\x73`` / ``\\U00000073`` /
-``\\163`` / ``\\N{LATIN SMALL LETTER S}`` (with doubled backslashes too), URL ``%73`` (either
-hex case, ``%2573`` too), HTML ``&#115;`` / ``&#x73;`` (and ``&amp;``-style names). Shape-based
-matches (``Bearer ...``, ``sk-...``) are found in clear only.
+(:func:`secret_pattern`): JSON and Python ``\\u0073`` / ``\\x73`` / ``\\U00000073`` / octal
+``\\163`` / JavaScript ``\\u{73}`` (with doubled backslashes too, and ``\\"``-style escaped
+punctuation), URL ``%73`` (either hex case; ``%2573`` too; UTF-8 bytes for other characters),
+HTML ``&#115;`` / ``&#x73;`` (and ``&amp;``-style names). Not found: a secret split by anything
+else (a line break, ``"sk-" + "..."`` in source code), base64 or other encodings, Python's
+``\\N{...}``, a changed case. Shape-based matches (``Bearer ...``, ``sk-...``) are found in clear
+only.
 
 A server (or a proxy) may also echo the key inside an otherwise good reply. Every pipeline call
 therefore goes through :class:`RedactingProvider`, which redacts the reply text before any stage
@@ -25,7 +28,6 @@ import dataclasses
 import functools
 import os
 import re
-import unicodedata
 from collections.abc import Iterable, Mapping
 from types import MappingProxyType
 from typing import Any
@@ -112,68 +114,74 @@ def secret_values(*groups: Iterable[Any]) -> tuple[str, ...]:
     return tuple(sorted(values, key=lambda s: (-len(s), s)))
 
 
-def _hex(value: int, width: int = 0) -> str:
-    """A regex for ``value`` in hex digits of either case, zero-padded to ``width``."""
-    return "".join(f"[{d}{d.upper()}]" if d.isalpha() else d for d in f"{value:0{width}x}")
-
-
-def _char_forms(ch: str) -> list[str]:
-    """Regexes for one character in clear and in every escaped form, one per leading character
-    (the character itself, a backslash, ``%``, ``&``), each starting with that literal character
-    so that the compiled regex skips every other position of a text at C speed."""
+def _char_forms(ch: str) -> tuple[str, str, str, str]:
+    """Regexes for one character in clear and in its escaped forms, by leading character: the
+    character itself, a backslash, ``%`` and ``&`` (each regex starts just after it). Hex digits
+    and escape letters match in either case (``(?i:...)``; ``\\X73`` matches too, harmlessly)."""
     code = ord(ch)
-    slash: list[str] = []  # after one backslash or more (a JSON text of Python text)
-    if not ch.isalnum():
-        slash.append(re.escape(ch))  # \" \/ \- ...
-    if code <= 0xFFFF:
-        slash.append(f"u{_hex(code, 4)}")
-    else:  # JSON writes it as a UTF-16 surrogate pair
+    slash = [f"u{code:04x}"] if code <= 0xFFFF else []
+    if code > 0xFFFF:  # JSON writes it as a UTF-16 surrogate pair
         high, low = 0xD800 + ((code - 0x10000) >> 10), 0xDC00 + ((code - 0x10000) & 0x3FF)
-        slash.append(f"u{_hex(high, 4)}\\\\+u{_hex(low, 4)}")
-    slash += [f"u\\{{0*{_hex(code)}\\}}", f"U{_hex(code, 8)}"]  # JavaScript's \u{73}; Python's
+        slash.append(f"u{high:04x}\\\\+u{low:04x}")
+    slash += [f"u\\{{0*{code:x}\\}}", f"U{code:08x}"]  # JavaScript's \u{73}; Python's \U
     if code <= 0xFF:
-        slash.append(f"x{_hex(code, 2)}")
+        slash.append(f"x{code:02x}")
     if code <= 0o777:
         octal = f"{code:o}"
         slash.append(f"0{{0,{3 - len(octal)}}}{octal}" if len(octal) < 3 else octal)
-    name = unicodedata.name(ch, "")
-    if name:
-        slash.append(f"N\\{{(?i:{re.escape(name)})\\}}")
-    utf8 = ch.encode("utf-8", "surrogatepass")
-    percent = "".join(f"{'' if i == 0 else '%'}(?:25)*{_hex(b, 2)}" for i, b in enumerate(utf8))
-    amp = [f"#0*{code};?", f"#[xX]0*{_hex(code)};?"]
+    percent = "%".join(f"(?:25)*{b:02x}" for b in ch.encode("utf-8", "surrogatepass"))
+    amp = [f"#0*{code};?", f"#x0*{code:x};?"]
     if ch in _HTML_NAMES:
         amp.append(f"{_HTML_NAMES[ch]};")
-    return [
+    escaped = "" if ch.isalnum() else re.escape(ch) + "|"  # \" \/ \- ...
+    return (
         re.escape(ch),
-        r"\\\\*(?:" + "|".join(slash) + ")",
-        "%" + percent,
-        "&(?:" + "|".join(amp) + ")",
-    ]
+        rf"\\*(?:{escaped}(?i:{'|'.join(slash)}))",  # after one backslash or more
+        f"(?i:{percent})",
+        f"(?i:{'|'.join(amp)})",
+    )
+
+
+_LEADS = ("", "\\", "%", "&")
+"""What each of :func:`_char_forms`' regexes follows (the first is the character itself)."""
+
+FORMS_PREFIX = 64
+"""Of a longer secret, the first this many characters are searched in every form, and whatever
+follows them up to a space, quote or angle bracket is redacted with them (a regex of every form
+of a 1,000-character token would take seconds to compile)."""
+
+
+def _secret_regexes(secret: str) -> list[str]:
+    """The regexes of one secret, one per lead of its first character (see :func:`_forms_regex`)."""
+    body = secret[1:FORMS_PREFIX]
+    rest = "".join(f"(?:{c}|\\\\{b}|%{p}|&{a})" for c, b, p, a in map(_char_forms, body))
+    rest += r"[^\s\"'<>]*" if len(secret) > FORMS_PREFIX else ""
+    first = _char_forms(secret[0])
+    return [re.escape(lead) + form + rest for lead, form in zip(_LEADS, first, strict=True)]
 
 
 @functools.lru_cache(maxsize=64)
 def _forms_regex(secrets: tuple[str, ...]) -> re.Pattern[str] | None:
     """One compiled regex finding any of ``secrets`` (longest first) in clear or escaped forms.
 
-    Every top-level alternative starts with a literal character (one per form of a secret's first
-    character), so the regex engine tests only positions holding one of a few characters."""
+    Every top-level alternative starts with a literal character (a secret's first character, or
+    the backslash, ``%`` or ``&`` that starts one of its escaped forms), so the regex engine skips
+    every position holding none of them at C speed; the rest of the secret is written once per
+    such alternative (four times; bounded by :data:`FORMS_PREFIX`)."""
     if not secrets:
         return None
-    alternatives = []
-    for secret in secrets:
-        rest = "".join("(?:" + "|".join(_char_forms(c)) + ")" for c in secret[1:])
-        alternatives += [first + rest for first in _char_forms(secret[0])]
-    return re.compile("|".join(alternatives))
+    return re.compile("|".join(r for s in secrets for r in _secret_regexes(s)))
 
 
 def secret_pattern(secrets: Iterable[str]) -> re.Pattern[str] | None:
     """The compiled regex :func:`redact` uses to find ``secrets`` in clear and escaped forms.
 
     Each character of a secret may be written in clear or escaped (JSON/Python ``\\u0073``,
-    ``\\x73``, ``\\U00000073``, octal ``\\163``, ``\\N{...}``, backslashes doubled or not; URL
+    ``\\x73``, ``\\U00000073``, octal ``\\163``, ``\\u{73}``, backslashes doubled or not; URL
     ``%73`` in either hex case, ``%2573``; HTML ``&#115;``, ``&#x73;``, ``&amp;``), each
-    character independently. The regex is built once per set of secrets (cached).
+    character independently. Of a secret longer than :data:`FORMS_PREFIX` characters, the first
+    ones are searched so, and what follows them up to a space, quote or angle bracket goes with
+    them. The regex is built once per set of secrets (cached).
 
     Args:
         secrets: exact secret values (values shorter than 8 characters are ignored).
