@@ -45,6 +45,7 @@ def forms(key: str) -> dict[str, str]:
         "python_x": "".join(f"\\x{ord(c):02x}" for c in key),
         "python_U": "".join(f"\\U{ord(c):08x}" for c in key),
         "python_octal": "".join(f"\\{ord(c):03o}" for c in key),
+        "python_name": "\\N{LATIN SMALL LETTER S}" + key[1:],
         "doubled_backslash": "\\\\u0073" + key[1:],
         "url_lower": "".join(f"%{b:02x}" for b in key.encode()),
         "url_upper": urllib.parse.quote(key, safe="").replace("-", "%2D"),

@@ -7,11 +7,11 @@ known secret values and anything shaped like a bearer token or an OpenAI key wit
 
 A known secret is found in clear and in escaped forms, character by character and in any mixture
 (:func:`secret_pattern`): JSON and Python ``\\u0073`` / ``\\x73`` / ``\\U00000073`` / octal
-``\\163`` / JavaScript ``\\u{73}`` (with doubled backslashes too, and ``\\"``-style escaped
-punctuation), URL ``%73`` (either hex case; ``%2573`` too; UTF-8 bytes for other characters),
-HTML ``&#115;`` / ``&#x73;`` (and ``&amp;``-style names). Not found: a secret split by anything
-else (a line break, ``"sk-" + "..."`` in source code), base64 or other encodings, Python's
-``\\N{...}``, a changed case. Shape-based matches (``Bearer ...``, ``sk-...``) are found in clear
+``\\163`` / ``\\N{LATIN SMALL LETTER S}`` / JavaScript ``\\u{73}`` (with doubled backslashes
+too, and ``\\"``-style escaped punctuation), URL ``%73`` (either hex case; ``%2573`` too; UTF-8
+bytes for other characters), HTML ``&#115;`` / ``&#x73;`` (and ``&amp;``-style names). Not found:
+a secret split by anything else (a line break, ``"sk-" + "..."`` in source code), base64 or other
+encodings, a changed case. Shape-based matches (``Bearer ...``, ``sk-...``) are found in clear
 only.
 
 A server (or a proxy) may also echo the key inside an otherwise good reply. Every pipeline call
@@ -28,6 +28,7 @@ import dataclasses
 import functools
 import os
 import re
+import unicodedata
 from collections.abc import Iterable, Mapping
 from types import MappingProxyType
 from typing import Any
@@ -129,6 +130,9 @@ def _char_forms(ch: str) -> tuple[str, str, str, str]:
     if code <= 0o777:
         octal = f"{code:o}"
         slash.append(f"0{{0,{3 - len(octal)}}}{octal}" if len(octal) < 3 else octal)
+    name = unicodedata.name(ch, "")
+    if name:  # Python's \N{LATIN SMALL LETTER S}
+        slash.append(f"N\\{{{re.escape(name)}\\}}")
     percent = "%".join(f"(?:25)*{b:02x}" for b in ch.encode("utf-8", "surrogatepass"))
     amp = [f"#0*{code};?", f"#x0*{code:x};?"]
     if ch in _HTML_NAMES:
@@ -177,7 +181,8 @@ def secret_pattern(secrets: Iterable[str]) -> re.Pattern[str] | None:
     """The compiled regex :func:`redact` uses to find ``secrets`` in clear and escaped forms.
 
     Each character of a secret may be written in clear or escaped (JSON/Python ``\\u0073``,
-    ``\\x73``, ``\\U00000073``, octal ``\\163``, ``\\u{73}``, backslashes doubled or not; URL
+    ``\\x73``, ``\\U00000073``, octal ``\\163``, ``\\N{...}``, ``\\u{73}``, backslashes doubled or
+    not; URL
     ``%73`` in either hex case, ``%2573``; HTML ``&#115;``, ``&#x73;``, ``&amp;``), each
     character independently. Of a secret longer than :data:`FORMS_PREFIX` characters, the first
     ones are searched so, and what follows them up to a space, quote or angle bracket goes with
