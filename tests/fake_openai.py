@@ -20,7 +20,10 @@ JSON completion, so a client patient enough gets a valid reply after ``seconds``
 (read the request, then never answer for ``seconds``, then close). ``trickle`` and ``silent`` stop
 as soon as the client goes away or the server closes. A reply with ``usage=None`` has no
 ``usage`` field; ``content=`` sends any JSON value as ``choices[0].message.content`` (e.g. a list
-of parts ``[{"type": "text", "text": "..."}]``) instead of ``text``. When the queue is empty the
+of parts ``[{"type": "text", "text": "..."}]``) instead of ``text``. ``add_body(body)`` sends any
+JSON value as the whole 200 body (a reply of the wrong shape: ``{"choices": [{"message": 5}]}``),
+``add_body(raw=b"...")`` any bytes (JSON the stdlib cannot write, such as a 5,000-digit number, or
+invalid UTF-8); :func:`completion_body` builds a good body to mutate. When the queue is empty the
 server answers HTTP 500 "fake server: no reply scripted". Tests import the ``fake_openai``
 fixture explicitly: ``from fake_openai import fake_openai``.
 """
@@ -60,6 +63,8 @@ class FakeReply:
     echo_auth: bool = False
     finish_reason: str = "stop"
     model: str | None = None
+    body: Any = None  # the whole 200 body (any JSON value) when not None
+    raw: bytes | None = None  # the whole 200 body, these exact bytes, when not None
 
 
 FAULTS = ("hang", "drop", "truncated", "trickle", "silent")
@@ -105,6 +110,22 @@ def _completion(reply: FakeReply, body: dict[str, Any] | None, n: int) -> dict[s
             "prompt_tokens_details": {"cached_tokens": cached},
         }
     return out
+
+
+def completion_body(text: Any = "ok", usage: Any = None, **choice: Any) -> dict[str, Any]:
+    """A chat-completions body with ``text`` as ``choices[0].message.content``, ``usage`` (any
+    JSON value; None: none) and ``choice`` fields set on ``choices[0]`` (``finish_reason``,
+    ``message`` ...), for :meth:`FakeOpenAI.add_body`.
+
+    Example:
+        completion_body("hi", usage={"prompt_tokens": 10**400, "completion_tokens": 1})
+    """
+    first = {"index": 0, "message": {"role": "assistant", "content": text}, "finish_reason": "stop"}
+    body: dict[str, Any] = {"id": "chatcmpl-fake", "object": "chat.completion", "created": 0,
+                            "model": "fake-model", "choices": [{**first, **choice}]}  # fmt: skip
+    if usage is not None:
+        body["usage"] = usage
+    return body
 
 
 class _Handler(BaseHTTPRequestHandler):
@@ -157,6 +178,12 @@ class _Handler(BaseHTTPRequestHandler):
             self._client_gone(reply.seconds)
             with contextlib.suppress(OSError):
                 self.connection.shutdown(socket.SHUT_RDWR)
+            return
+        if reply.raw is not None:
+            self._raw(200, reply.raw, reply.headers)
+            return
+        if reply.body is not None:
+            self._json(200, reply.body, reply.headers)
             return
         if reply.status != 200:
             message = reply.message or f"fake error {reply.status}"
@@ -287,6 +314,12 @@ class FakeOpenAI:
         if interval <= 0:
             raise ValueError("interval must be > 0")
         self._queue.append(FakeReply(fault=fault, seconds=seconds, text=text, interval=interval))
+
+    def add_body(self, body: Any = None, *, raw: bytes | None = None) -> None:
+        """Queue a 200 reply whose whole body is ``body`` (any JSON value) or the bytes ``raw``."""
+        if (body is None) == (raw is None):
+            raise ValueError("give one of body and raw")
+        self._queue.append(FakeReply(body=body, raw=raw))
 
     @property
     def pending(self) -> int:

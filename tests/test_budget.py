@@ -11,18 +11,19 @@ import pytest
 from typer.testing import CliRunner
 
 from lan2cb.cli import app
-from lan2cb.errors import BudgetExceeded
+from lan2cb.errors import BudgetExceeded, LLMConfigError
 from lan2cb.llm import (
     Budget,
     Message,
     MeteredProvider,
     Request,
+    Response,
     ScriptedProvider,
     Usage,
     UsageMeter,
     cost_usd,
 )
-from lan2cb.llm.usage import REFERENCE_MODEL, is_reference
+from lan2cb.llm.usage import MAX_TOKENS, REFERENCE_MODEL, is_reference
 from lan2cb.planner.dialogue import PlannerStats
 from lan2cb.planner.pipeline import llm_summary
 from lan2cb.runtime.session import read_session
@@ -146,3 +147,45 @@ def test_zero_cost_limit_makes_no_call(tmp_path: Path, offline: None) -> None:
     record = _run(tmp_path, "--max-cost", "0")
     assert record["stop_reason"] == "budget"
     assert record["llm"]["calls"] == 0 and record["llm"]["cost_usd"] == 0.0
+
+
+class _HugeUsage:
+    """A provider whose responses carry usage of any size (say, read back from a session log)."""
+
+    model = "openai/gpt-4.1"
+
+    def __init__(self, n: int) -> None:
+        self.n = n
+
+    def complete(self, request: Request) -> Response:
+        return Response("ok", Usage(self.n, self.n, False, self.n), 0.1, self.model, request.stage)
+
+
+@pytest.mark.parametrize("n", [10**400, 10**13, -(10**400)])
+def test_usage_of_any_size_never_overflows_the_cost_or_the_budget(n: int) -> None:
+    llm = MeteredProvider(_HugeUsage(n), budget=Budget(max_cost=0.5))
+    llm.complete(_req("tree"))
+    summary = llm.meter.summary()
+    json.dumps(summary)  # no 400-digit count: every number is within MAX_TOKENS
+    assert 0 <= summary["input_tokens"] <= MAX_TOKENS and summary["estimated"] is True
+    assert summary["cost_usd"] is not None and summary["cost_usd"] < float("inf")
+    if n > 0:
+        with pytest.raises(BudgetExceeded, match=r"^budget reached: \$\d+\.\d{4} spent"):
+            llm.complete(_req("code"))
+    assert cost_usd("openai/gpt-4.1", Usage(n, n, False)) is not None
+
+
+@pytest.mark.parametrize("limit", [10**400, float("inf"), 1e308])
+def test_a_cost_limit_of_any_size_is_a_limit(limit: float) -> None:
+    budget = Budget(max_cost=limit)
+    assert isinstance(budget.max_cost, float)
+    budget.check(UsageMeter())
+
+
+@pytest.mark.parametrize("limit", [-(10**400), float("nan"), "1", True])
+def test_a_bad_cost_limit_is_one_line(limit: object) -> None:
+    with pytest.raises(LLMConfigError, match=r"^--max-cost must be a non-negative number of USD"):
+        Budget(max_cost=limit)  # type: ignore[arg-type]
+    with pytest.raises(LLMConfigError) as info:
+        Budget(max_cost=-(10**400))
+    assert len(str(info.value)) < 120

@@ -371,7 +371,9 @@ def test_content_parts_without_text_are_malformed_and_retried(
     with pytest.raises(LLMError) as info:
         _provider(fake_openai, sleeps, max_retries=1).complete(_request())
     assert str(info.value) == (
-        "openai/gpt-4.1: gave up after 2 attempts: malformed response from the server: dict content"
+        "openai/gpt-4.1: gave up after 2 attempts: the server's reply has "
+        'choices[0].message.content = {"text": "a dict, not parts"}, not text, a list of parts '
+        "or null"
     )
 
 

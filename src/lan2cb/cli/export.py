@@ -29,8 +29,10 @@ def export(
 ) -> None:
     """Export a run folder as a ROS 2 recording (needs the ros2 extra)."""
     from ..ros2.recording import export_mcap
+    from ..runtime.folder import check_out_path
 
     try:
+        check_out_path(mcap, kind="file")  # a name or path too long, a file in its way ...
         if (mcap.exists() or mcap.is_symlink()) and not mcap.is_dir() and not force:
             raise Lan2cbError(f"{mcap}: already exists (use --force to replace it)")
         summary = export_mcap(run_dir, mcap)

@@ -89,9 +89,11 @@ def demo(
 ) -> None:
     """Run the scripted demo: robots herd objects into a pen with the behavior library (no LLM)."""
     from ..demo import demo_world_path, run_herding
+    from ..runtime.folder import check_out_path, make_folder
     from ..viz import save_run_picture
 
     try:
+        check_out_path(out)  # refused before the simulation, nothing made
         world = load_world(world_path or demo_world_path())
         world.region(pen)
     except Lan2cbError as exc:
@@ -118,7 +120,10 @@ def demo(
             seed=seed,
             on_tick=lambda t: progress.update(task, completed=t),
         )
-    out.mkdir(parents=True, exist_ok=True)
+    try:
+        make_folder(out)
+    except Lan2cbError as exc:
+        raise fail_bad_input(exc) from None
     traj = outcome.sim.trajectory
     traj.save(out / "trajectory.npz")
     verdict = "success" if outcome.success else "not finished"

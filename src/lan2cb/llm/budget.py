@@ -16,6 +16,7 @@ responses (scripted, or a replay of them) are priced as
 
 from __future__ import annotations
 
+import math
 from collections.abc import Callable
 from dataclasses import dataclass
 
@@ -46,10 +47,15 @@ class Budget:
             raise LLMConfigError(
                 f"--max-calls must be a non-negative integer, got {self.max_calls!r}"
             )
-        if self.max_cost is not None and not self.max_cost >= 0:
-            raise LLMConfigError(
-                f"--max-cost must be a non-negative number of USD, got {self.max_cost!r}"
-            )
+        if self.max_cost is not None:
+            cost = _usd(self.max_cost)
+            if cost is None or not cost >= 0:
+                shown = repr(self.max_cost)
+                shown = shown if len(shown) <= 24 else f"{shown[:20]}... ({len(shown)} characters)"
+                raise LLMConfigError(
+                    f"--max-cost must be a non-negative number of USD, got {shown}"
+                )
+            object.__setattr__(self, "max_cost", cost)  # a float: a huge int compares and prints
 
     def check(self, meter: UsageMeter) -> None:
         """Raise if the budget is spent; called before each call, with the usage so far.
@@ -67,11 +73,21 @@ class Budget:
             raise BudgetExceeded(
                 f"budget reached: {meter.calls} calls (--max-calls {self.max_calls})"
             )
-        spent = meter.cost_usd
+        spent = meter.cost_usd  # finite: the meter clamps every count (usage.MAX_TOKENS)
         if self.max_cost is not None and spent is not None and spent >= self.max_cost:
             raise BudgetExceeded(
                 f"budget reached: ${spent:.4f} spent (--max-cost {self.max_cost:g})"
             )
+
+
+def _usd(value: object) -> float | None:
+    """``value`` as a float amount of USD (an int too large for a float is infinite), else None."""
+    if isinstance(value, bool) or not isinstance(value, int | float):
+        return None
+    try:
+        return float(value)
+    except OverflowError:
+        return math.inf if value > 0 else -math.inf
 
 
 class MeteredProvider:

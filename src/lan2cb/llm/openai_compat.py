@@ -21,9 +21,14 @@ The SDK's own retries are switched off (``max_retries=0``): lan2cb retries itsel
    fresh HTTP client. The ``LLMError`` reads
    ``"<model>: no complete reply within T s (--llm-timeout; N attempts)"``.
 
-A reply whose ``message.content`` is a list of parts (``[{"type": "text", "text": ...}, ...]``)
-is read as its text parts joined; one without any text part is malformed (and retried).
-Usage comes from the response's ``usage``; without it, it is estimated (``estimated=True``).
+The reply body is read by lan2cb, not by the SDK (``with_raw_response``), through
+:func:`lan2cb.llm.reply_body.read_body`: decoded with bounds, every field lan2cb reads checked. A
+body of another shape is a server fault, retried like a 5xx, whose cause names the field
+(``"the server's reply has choices[0].message = 5, not an object"``). Usage comes from
+``usage.prompt_tokens``, ``completion_tokens`` and ``prompt_tokens_details.cached_tokens``
+(:func:`lan2cb.llm.usage.token_count`: whole numbers up to :data:`~lan2cb.llm.usage.MAX_TOKENS`);
+without them, or when a count is no plausible count, usage is estimated (``estimated=True``), and
+the first time a server's counts are refused the provider says so, once, through ``notify``.
 Error texts go through :func:`lan2cb.llm.redact.redact`: the API key never appears in them.
 """
 
@@ -32,7 +37,6 @@ from __future__ import annotations
 import contextlib
 import math
 import random
-import re
 import time
 from collections.abc import Callable
 from typing import Any
@@ -42,12 +46,11 @@ from .abortable import CallRunner, DeadlineReached
 from .base import Request, Response, Usage
 from .models import ModelSpec
 from .redact import known_secrets, redact
+from .reply_body import Malformed, clean, one_line, read_body, shown
 from .retry import DEFAULT_TOTAL_TIMEOUT_S, Backoff, Failure, classify
-from .usage import estimate_usage
+from .usage import estimate_usage, token_count
 
 __all__ = ["OpenAICompatProvider"]
-
-_SURROGATE = re.compile("[\ud800-\udfff]")
 
 
 def _import_openai() -> Any:
@@ -87,6 +90,7 @@ class OpenAICompatProvider:
         clock: Callable[[], float] = time.monotonic,
         rng: random.Random | None = None,
         total_timeout_s: float | None = DEFAULT_TOTAL_TIMEOUT_S,
+        notify: Callable[[str], None] | None = None,
     ) -> None:
         """Build the SDK client (no network traffic until the first call).
 
@@ -105,6 +109,11 @@ class OpenAICompatProvider:
             rng: random source of the backoff jitter.
             total_timeout_s: longest time of one :meth:`complete` call, every attempt and wait
                 included (``--llm-timeout``), seconds; None or ``math.inf``: no total limit.
+            notify: called once with one line the first time the server's usage counts are
+                refused (and estimated instead); None: not said.
+
+        Raises:
+            LLMConfigError: a bad setting, or a base URL the HTTP client refuses.
 
         Example:
             p = OpenAICompatProvider(spec, api_key=key, timeout_s=30, sleep=fake_sleep)
@@ -129,8 +138,15 @@ class OpenAICompatProvider:
         self._secrets = (api_key,)
         total = None if total_timeout_s is None else float(total_timeout_s)
         self.total_timeout_s = None if total is None or math.isinf(total) else total
+        self._notify = notify
+        self._usage_said = False
         self._runner = CallRunner()  # the worker threads of calls with a deadline
-        self._client = self._new_client()
+        try:
+            self._client = self._new_client()
+        except Exception as exc:  # e.g. httpx's InvalidURL: one line, never a traceback
+            raise LLMConfigError(
+                self._redact(f"{spec.label}: base URL {spec.base_url!r} is not valid: {exc}")
+            ) from None
 
     def _new_client(self) -> Any:
         """A new SDK client on an HTTP client whose hooks report each call's network streams."""
@@ -164,8 +180,9 @@ class OpenAICompatProvider:
         """
         client = self._client
         timeout = min(self.timeout_s, left_s)
+        create = client.chat.completions.with_raw_response.create
         return self._runner.run(
-            lambda: client.chat.completions.create(**kwargs, timeout=timeout),
+            lambda: create(**kwargs, timeout=timeout).content,  # the body, read by _response
             left_s,
             on_abandon=self._replace_client,
         )
@@ -217,7 +234,8 @@ class OpenAICompatProvider:
 
     def _error(self, failure: Failure, attempts: int, request: Request) -> LLMError:
         if failure.retryable:
-            text = f"{self.model}: gave up after {attempts} attempts: {failure.cause}"
+            n = f"{attempts} attempt" + ("" if attempts == 1 else "s")
+            text = f"{self.model}: gave up after {n}: {failure.cause}"
         else:
             hint = self._hint(failure)
             text = f"{self.model}: {failure.cause}" + (f"; {hint}" if hint else "")
@@ -240,33 +258,22 @@ class OpenAICompatProvider:
         status = failure.status if failure is not None else None
         return LLMError(self._redact(text), model=self.model, stage=request.stage, status=status)
 
-    def _response(self, completion: Any, request: Request, latency_s: float) -> Response | Failure:
-        choices = getattr(completion, "choices", None)
-        if not choices:
-            return Failure("malformed", True, "malformed response from the server: no choices")
-        choice = choices[0]
-        message = getattr(choice, "message", None)
-        content = getattr(message, "content", None)
-        finish_reason = getattr(choice, "finish_reason", None)
-        refusal = getattr(message, "refusal", None)
-        if isinstance(content, list):
-            content, refusal = _join_parts(content, refusal)
-            if content is None and not refusal:
-                return Failure(
-                    "malformed", True, "malformed response from the server: no text in the content"
-                )
-        elif content is not None and not isinstance(content, str):
-            kind = type(content).__name__
-            return Failure("malformed", True, f"malformed response from the server: {kind} content")
+    def _response(self, body: Any, request: Request, latency_s: float) -> Response | Failure:
+        """The :class:`Response` of a reply body (bytes), or the malformed failure naming the
+        field of the wrong shape."""
+        try:
+            content, refusal, finish_reason, usage = read_body(body, self._redact)
+        except Malformed as exc:
+            return Failure("malformed", True, self._redact(str(exc)))
         if content is None:
             if refusal:
-                return Failure("refusal", False, f"the model refused: {refusal}")
+                said = one_line(clean(self._redact(refusal)))
+                return Failure("refusal", False, f"the model refused: {said}")
             content = ""
-        text = _SURROGATE.sub("\ufffd", content)  # a lone surrogate cannot be written or sent
-        usage = self._usage(getattr(completion, "usage", None), request, text)
+        text = clean(content)
         return Response(
             text=text,
-            usage=usage,
+            usage=self._usage(usage, request, text),
             latency_s=latency_s,
             model=self.model,
             stage=request.stage,
@@ -274,19 +281,44 @@ class OpenAICompatProvider:
         )
 
     def _usage(self, raw: Any, request: Request, text: str) -> Usage:
-        prompt = _count(getattr(raw, "prompt_tokens", None))
-        completion = _count(getattr(raw, "completion_tokens", None))
-        if (
-            raw is None
-            or prompt is None
-            or completion is None
-            or (prompt == completion == 0 and text)
-        ):
-            # no, malformed (e.g. "many") or all-zero counts: counted offline, marked estimated
+        """The server's usage counts, or estimated ones (said once when the server's are refused)."""
+        if raw is None:
             return estimate_usage(request, text, self.model)
-        details = getattr(raw, "prompt_tokens_details", None)
-        cached = _count(getattr(details, "cached_tokens", None)) or 0
-        return Usage(prompt, completion, estimated=False, cached_input_tokens=min(cached, prompt))
+        refused: str | None = None
+        if not isinstance(raw, dict):
+            refused = f"usage = {shown(raw, self._redact)}, not an object"
+            raw = {}
+        counts: dict[str, int | None] = {}
+        for name in ("prompt_tokens", "completion_tokens"):
+            counts[name] = token_count(raw.get(name))
+            if counts[name] is None and raw.get(name) is not None and refused is None:
+                refused = f"usage.{name} = {shown(raw.get(name), self._redact)}, not a token count"
+        prompt, completion = counts["prompt_tokens"], counts["completion_tokens"]
+        if prompt is None or completion is None:
+            self._say_usage(refused)
+            return estimate_usage(request, text, self.model)
+        if prompt == completion == 0 and text:  # all-zero counts of a reply: counted offline
+            return estimate_usage(request, text, self.model)
+        details = raw.get("prompt_tokens_details")
+        cached_raw = details.get("cached_tokens") if isinstance(details, dict) else None
+        cached = token_count(cached_raw)
+        if cached is None and cached_raw is not None:
+            self._say_usage(
+                f"usage.prompt_tokens_details.cached_tokens = {shown(cached_raw, self._redact)}, "
+                "not a token count (no cached tokens counted)"
+            )
+        return Usage(
+            prompt, completion, estimated=False, cached_input_tokens=min(cached or 0, prompt)
+        )
+
+    def _say_usage(self, refused: str | None) -> None:
+        """Say once per provider that the server's usage was refused (``refused``: why)."""
+        if refused is None or self._usage_said:
+            return
+        self._usage_said = True
+        if self._notify is not None:
+            line = f"{self.model}: the server's reply has {refused}; token counts are estimated"
+            self._notify(self._redact(line))
 
     def complete(self, request: Request) -> Response:
         """Send one request, retrying transient failures; see the module docstring.
@@ -346,34 +378,3 @@ class OpenAICompatProvider:
             if wait is None:  # the server's Retry-After or the backoff reaches the deadline
                 raise self._expired(attempts, request, failure)
             self._sleep(wait)
-
-
-def _join_parts(parts: list[Any], refusal: Any) -> tuple[str | None, Any]:
-    """The text of a content given as a list of parts (dicts or objects with ``type``/``text``):
-    the ``text`` parts joined (None when there are none), and the refusal (a ``refusal`` part's,
-    else ``refusal``)."""
-    texts: list[str] = []
-    for part in parts:
-        if isinstance(part, str):
-            texts.append(part)
-            continue
-        get = part.get if isinstance(part, dict) else lambda k, p=part: getattr(p, k, None)
-        kind, text = get("type"), get("text")
-        if kind in ("text", "output_text", None) and isinstance(text, str):
-            texts.append(text)
-        elif kind == "refusal" and isinstance(get("refusal"), str) and not refusal:
-            refusal = get("refusal")
-    return ("".join(texts) if texts else None), refusal
-
-
-def _count(value: Any) -> int | None:
-    """A token count from a server's usage field: a non-negative whole number, else None."""
-    if isinstance(value, bool):
-        return None
-    if isinstance(value, int):
-        return value if value >= 0 else None
-    if isinstance(value, float) and value.is_integer() and value >= 0:
-        return int(value)
-    if isinstance(value, str) and value.strip().isdigit():
-        return int(value.strip())
-    return None

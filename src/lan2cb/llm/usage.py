@@ -10,35 +10,90 @@ serve, but they stand for what a strong model writes: the pipeline prices them a
 :data:`REFERENCE_MODEL`'s prices (``UsageMeter.add(response, priced_as=...)``, done by
 :class:`~lan2cb.llm.budget.MeteredProvider`), so the total, every stage and the ``--max-cost``
 budget all use the same prices, and ``summary()["priced_as"]`` says so.
+
+No count beyond :data:`MAX_TOKENS` is believed: :func:`token_count` refuses it (the provider then
+estimates the call's usage), and the meter and :func:`cost_usd` clamp any larger count they are
+given (say from a replayed session log) to it, so a cost is always a finite float.
 """
 
 from __future__ import annotations
 
 import json
 import threading
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from typing import Any
 
 from .base import Request, Response, Usage
 from .pricing import FREE, PRICES_ENV, Price, PriceTable, load_prices
 from .tokens import count_message_tokens, count_tokens, split_model
 
+MAX_TOKENS = 10**12
+"""Largest token count believed from a server (more is no plausible count of one call)."""
+
 REFERENCE_MODEL = "openai/gpt-4.1"
 """The model whose prices reference (scripted) responses are shown and budgeted at."""
 
 __all__ = [
     "FREE",
+    "MAX_TOKENS",
     "PRICES_ENV",
     "REFERENCE_MODEL",
     "Price",
     "PriceTable",
     "UsageMeter",
+    "bounded_usage",
     "cost_usd",
     "count_tokens",
     "estimate_usage",
     "is_reference",
     "load_prices",
+    "token_count",
 ]
+
+
+def token_count(value: Any) -> int | None:
+    """A token count from a server's usage field, or None when it is no plausible count.
+
+    Args:
+        value: the decoded JSON value (an int, an integral float or a string of digits count).
+
+    Returns:
+        The count, ``0 <= count <= MAX_TOKENS``; None for a negative, fractional, boolean,
+        non-numeric, nested or larger value.
+
+    Example:
+        token_count(120)  # 120; token_count(10**400), token_count(True), token_count("many"): None
+    """
+    if isinstance(value, bool):
+        return None
+    if isinstance(value, float):
+        value = int(value) if value.is_integer() else None  # inf and nan are not integral
+    elif isinstance(value, str):
+        text = value.strip()
+        value = int(text) if text.isascii() and text.isdigit() and len(text) <= 13 else None
+    if isinstance(value, int) and 0 <= value <= MAX_TOKENS:
+        return value
+    return None
+
+
+def bounded_usage(usage: Usage) -> Usage:
+    """``usage`` with every count within ``0..MAX_TOKENS`` (a clamped one marks it estimated).
+
+    Args:
+        usage: token counts from anywhere (a provider, a replayed session log).
+
+    Returns:
+        ``usage`` itself when its counts are in range, else a clamped copy with
+        ``estimated=True``.
+
+    Example:
+        bounded_usage(Usage(10**400, 5, False)).input_tokens  # MAX_TOKENS
+    """
+    counts = (usage.input_tokens, usage.output_tokens, usage.cached_input_tokens)
+    if all(isinstance(n, int) and 0 <= n <= MAX_TOKENS for n in counts):
+        return usage
+    a, b, c = (min(max(n, 0), MAX_TOKENS) if isinstance(n, int) else 0 for n in counts)
+    return replace(usage, input_tokens=a, output_tokens=b, cached_input_tokens=c, estimated=True)
 
 
 def cost_usd(model: str, usage: Usage, prices: PriceTable | None = None) -> float | None:
@@ -56,7 +111,7 @@ def cost_usd(model: str, usage: Usage, prices: PriceTable | None = None) -> floa
         usd = cost_usd("openai/gpt-4.1", Usage(48_700, 12_330, False))  # 0.19604
     """
     price = (prices or load_prices()).price_for(model)
-    return None if price is None else price.cost(usage)
+    return None if price is None else price.cost(bounded_usage(usage))
 
 
 def is_reference(model: str) -> bool:
@@ -169,14 +224,13 @@ class UsageMeter:
         Example:
             usd = meter.add(provider.complete(request))
         """
-        cost = cost_usd(priced_as or response.model, response.usage, self.prices)
+        usage = bounded_usage(response.usage)
+        cost = cost_usd(priced_as or response.model, usage, self.prices)
         with self._lock:
             if priced_as is not None:
                 self._priced_as[response.model] = priced_as
-            self._total.add(response.usage, cost, response.latency_s)
-            self._stages.setdefault(response.stage, _Tally()).add(
-                response.usage, cost, response.latency_s
-            )
+            self._total.add(usage, cost, response.latency_s)
+            self._stages.setdefault(response.stage, _Tally()).add(usage, cost, response.latency_s)
         return cost
 
     def add_error(self, stage: str) -> None:

@@ -8,15 +8,23 @@ folder holds nothing but what a run writes (it has ``session.jsonl`` or ``result
 other file) and is not ``/``, the home folder, the current folder or a folder holding one of
 those: ``--force`` never deletes a file lan2cb did not write (a mission folder, with its
 ``oracle.py`` or a hand-written ``plan/`` and no session, is refused too).
+
+Before anything is made, :func:`check_out_path` refuses, with one line naming the path and the
+reason, an output path the file system cannot take (a name or the whole path too long, a file
+where a folder must be, a folder that cannot be written, a NUL character), and
+:func:`make_folder` creates a folder with its missing parents and removes the parents it made if
+it fails, so a refused ``--out`` leaves nothing half-made behind.
 """
 
 from __future__ import annotations
 
 import contextlib
+import errno
 import fcntl
 import json
 import os
 import shutil
+import stat
 import sys
 import time
 from dataclasses import dataclass
@@ -71,6 +79,137 @@ class RunFiles:
         return self.root / LOCK_NAME
 
 
+ROOM_BYTES = 200
+"""Bytes of path a run folder keeps free for the files and folders a run writes inside it."""
+
+
+def _shown(path: str, width: int = 120) -> str:
+    """``path`` for a message: in full when short, else its start and end."""
+    if len(path) <= width:
+        return path
+    return f"{path[: width // 2]}...{path[-width // 4 :]} ({len(path)} characters)"
+
+
+def _conf(path: Path, name: str, default: int) -> int:
+    try:
+        value = os.pathconf(path, name)
+    except (OSError, ValueError):
+        return default
+    return value if value > 0 else default
+
+
+def check_out_path(path: str | Path, *, kind: str = "folder") -> None:
+    """Refuse early, before anything is made, a path where the folder (or file) cannot be made.
+
+    Args:
+        path: the output folder (``kind="folder"``, e.g. ``--out``) or file (``kind="file"``,
+            e.g. ``--mcap``); it may exist (a folder, resp. a file) or not.
+        kind: ``"folder"`` or ``"file"``.
+
+    Raises:
+        RunFolderError: one line with the path and the reason: a name longer than the file
+            system allows, a path too long (a folder keeps :data:`ROOM_BYTES` for what a run
+            writes inside it), a file where a folder must be (or a folder where a file is
+            wanted), a parent folder that cannot be written, a NUL character.
+
+    Example:
+        check_out_path(out)  # before planning; then make_folder(out) or claim_run_folder(out)
+    """
+    text = os.fspath(path)
+    what = f"{_shown(text)}: cannot create the {kind}"
+    if not text or "\x00" in text:
+        raise RunFolderError(f"{_shown(text)!r}: cannot create the {kind}: not a path")
+    absolute = Path(os.path.abspath(text))
+    try:
+        size = len(os.fsencode(absolute))
+    except UnicodeError:
+        raise RunFolderError(f"{what}: the path cannot be written as a file name") from None
+    limit = _conf(Path(absolute.anchor), "PC_PATH_MAX", 4096) - 1
+    room = ROOM_BYTES if kind == "folder" else 0
+    if size + room > limit:
+        extra = f" and keeps {room} for the files made inside it" if room else ""
+        raise RunFolderError(f"{what}: {_TOO_LONG}: the path is {size} bytes; the file system "
+                             f"allows {limit}{extra}")  # fmt: skip
+    current, names = Path(absolute.anchor), absolute.parts[1:]
+    for i, name in enumerate(names):
+        most = _conf(current, "PC_NAME_MAX", 255)
+        for later in names[i:]:  # names made inside ``current`` (its file system's limit)
+            if len(os.fsencode(later)) > most:
+                raise RunFolderError(f"{what}: {_TOO_LONG}: the name {_shown(later, 40)!r} is "
+                                     f"{len(os.fsencode(later))} bytes; the file system allows "
+                                     f"{most}")  # fmt: skip
+        step, last = current / name, i == len(names) - 1
+        try:
+            mode = os.stat(step).st_mode
+        except FileNotFoundError:
+            _check_writable(current, what)
+            return
+        except OSError as exc:
+            raise RunFolderError(f"{what}: {exc.strerror or exc}") from None
+        if not stat.S_ISDIR(mode) and not (last and kind == "file"):
+            raise RunFolderError(f"{what}: {_shown(str(step))} is a file, not a folder")
+        if stat.S_ISDIR(mode) and last and kind == "file":
+            raise RunFolderError(f"{what}: it is a folder; give a file name")
+        current = step
+    if kind == "file":
+        _check_writable(current.parent, what)
+
+
+_TOO_LONG = os.strerror(errno.ENAMETOOLONG)
+
+
+def _check_writable(folder: Path, what: str) -> None:
+    if not os.access(folder, os.W_OK | os.X_OK):
+        raise RunFolderError(f"{what}: {_shown(str(folder))}: {os.strerror(errno.EACCES)}")
+
+
+def make_folder(path: str | Path) -> list[Path]:
+    """Create ``path`` and its missing parents; if that fails, remove the ones it made.
+
+    Args:
+        path: the folder.
+
+    Returns:
+        The folders it created, outermost first (empty when ``path`` existed).
+
+    Raises:
+        RunFolderError: a folder could not be made (the path and the OS reason); nothing made
+            is left behind.
+
+    Example:
+        made = make_folder(out)
+    """
+    folder = Path(path)
+    missing: list[Path] = []
+    step = folder
+    while not os.path.isdir(step) and step != step.parent:
+        missing.append(step)
+        step = step.parent
+    made: list[Path] = []
+    for step in reversed(missing):
+        try:
+            step.mkdir()
+        except FileExistsError:
+            if os.path.isdir(step):
+                continue
+            remove_made(made)
+            raise RunFolderError(f"{_shown(str(folder))}: cannot create the folder: "
+                                 f"{_shown(str(step))} is a file, not a folder") from None  # fmt: skip
+        except OSError as exc:
+            remove_made(made)
+            raise RunFolderError(f"{_shown(str(folder))}: cannot create the folder: "
+                                 f"{exc.strerror or exc}") from None  # fmt: skip
+        made.append(step)
+    return made
+
+
+def remove_made(made: list[Path]) -> None:
+    """Remove the (empty) folders :func:`make_folder` made, innermost first; errors ignored."""
+    for step in reversed(made):
+        with contextlib.suppress(OSError):
+            step.rmdir()
+
+
 def is_run_folder(path: str | Path) -> bool:
     """True for a folder a run wrote: it has ``session.jsonl``, ``result.json`` and
     ``mission.yaml``."""
@@ -98,19 +237,16 @@ class RunLock:
 
     def acquire(self) -> None:
         """Take the lock (creating the folder); raise :class:`RunFolderBusy` if another process
-        holds it."""
-        try:
-            self.folder.mkdir(parents=True, exist_ok=True)
-        except OSError as exc:
-            raise RunFolderError(
-                f"{self.folder}: cannot create the folder: {exc.strerror or exc}"
-            ) from None
+        holds it, :class:`RunFolderError` (and leave nothing made) if it cannot be made."""
+        check_out_path(self.folder)
+        made = make_folder(self.folder)
         while True:
             try:
                 fd = os.open(self.path, os.O_RDWR | os.O_CREAT | os.O_CLOEXEC, 0o644)
             except OSError as exc:
+                remove_made(made)
                 raise RunFolderError(
-                    f"{self.path}: cannot open the lock: {exc.strerror or exc}"
+                    f"{_shown(str(self.path))}: cannot open the lock: {exc.strerror or exc}"
                 ) from None
             try:
                 fcntl.flock(fd, fcntl.LOCK_EX | fcntl.LOCK_NB)
@@ -194,9 +330,10 @@ def check_run_folder(out: str | Path, *, force: bool = False) -> None:
         force: an earlier run's files may be replaced.
 
     Raises:
-        RunFolderError: the folder is not empty and ``force`` is off, or it is not safe to
-            replace.
+        RunFolderError: the folder cannot be made (:func:`check_out_path`), is not empty and
+            ``force`` is off, or it is not safe to replace.
     """
+    check_out_path(out)
     folder = Path(out)
     if not folder.is_dir():
         return
@@ -225,6 +362,7 @@ def claim_run_folder(out: str | Path, *, force: bool = False, purpose: str = "ru
             replace.
     """
     folder = Path(out)
+    check_out_path(folder)
     if force and folder.exists():
         refuse_unsafe(folder)
     lock = RunLock(folder, purpose)
