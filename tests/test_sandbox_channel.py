@@ -411,8 +411,9 @@ def test_a_malformed_reply_is_a_worker_fault(fake: Sandbox, mode: str) -> None:
     assert time.perf_counter() - start < contained_within(fake)
     assert result.status == "error" and result.error == "protocol", result
     assert fake.faults[-1].unit_id == uid and fake.is_disabled(uid)
-    assert fake.restarts == restarts + 1
+    assert fake.restarts == restarts  # a new worker only when the sandbox is used again
     out = fake.tick(STATE, ["healthy", "counter"])
+    assert fake.restarts == restarts + 1
     _healthy_ok(out["healthy"])
     assert out["counter"].ok
 
@@ -653,6 +654,7 @@ def test_nothing_is_left_running(world: World) -> None:
     box.load("forge", "trigger", _fn("trigger", body), unsafe_skip_gate_for_tests=True)
     first = box.pid
     assert box.tick(STATE, ["forge"])["forge"].error == "protocol"
+    box.load("calm", "trigger", COUNTER)  # a new worker, for the sandbox is used again
     second = box.pid
     box.close()
     assert first != second and not _alive(first) and not _alive(second)
@@ -924,3 +926,25 @@ def test_a_reply_forged_with_the_real_sequence_number_is_never_believed(world: W
         _healthy_ok(out["healthy"])
         assert out["counter"].ok and out["counter"].value is False
         assert box.memory("counter") == {"n": 2}
+
+
+def test_a_stop_ends_the_restart_of_a_worker_between_its_reloads(world: World) -> None:
+    """A tick that must first start a new worker (the last one was killed) honours a stop while
+    that worker starts and while the units are loaded into it again: the reloads stop, the calls
+    are skipped, and nobody is blamed."""
+    with Sandbox(world, call_budget_s=0.05, tick_deadline_s=0.3) as box:
+        box.load("hang", "trigger", C_HANG)
+        for i in range(5):
+            box.load(f"calm{i}", "trigger", COUNTER)
+        box.tick({**STATE, "time": 0.0}, ["hang"])
+        box.tick({**STATE, "time": 1.0}, ["hang"])  # killed: the next tick needs a new worker
+        faults = len(box.faults)
+        calls = [f"calm{i}" for i in range(5)]
+        # false while the new worker starts (no process yet), true once the reloads begin
+        out = box.tick({**STATE, "time": 1.0}, calls, stop=lambda: box._proc is not None)
+        assert [out[u].status for u in calls] == ["skipped"] * 5, out
+        assert not any(box._units[u].loaded for u in calls)  # the reloads stopped at the first
+        assert len(box.faults) == faults and not any(box.is_disabled(u) for u in calls)
+        out = box.tick({**STATE, "time": 1.0}, calls)
+        assert all(out[u].ok for u in calls), out
+        assert box.memory("calm0") == {"n": 1}  # (the skipped tick never ran it)

@@ -342,7 +342,8 @@ class Sandbox:
             results = sb.tick(state, ["n1.execute", "n1.finished"])
         """
         units = self._units
-        self._worker()  # (a closed sandbox says so here)
+        if self._proc is None:
+            raise SandboxError("the sandbox is closed")
         if len(set(calls)) != len(calls):
             raise SandboxError("a unit may be called only once per tick")
         pending: list[str] = []
@@ -357,7 +358,7 @@ class Sandbox:
                 pending.append(unit_id)
                 record.ran = True
         self.ticks += 1
-        self._tick_stop = stop  # also ends the start of a new worker (WorkerInterrupted)
+        self._tick_stop = stop  # also ends a new worker's start and reloads (WorkerInterrupted)
         try:
             self._run_pending(dynamic_state, pending, results, until, stop)
         except WorkerInterrupted:
@@ -406,7 +407,8 @@ class Sandbox:
                     for unit_id in pending:
                         results[unit_id] = CallResult(unit_id, "skipped", message=why)
                     break
-                proc = self._worker()
+                if pending:  # (else a new worker is started when the sandbox is used again)
+                    proc = self._worker()
                 continue
             finally:
                 proc.abort = None
@@ -611,6 +613,7 @@ class Sandbox:
             self._proc = proc
             self._finalizer = weakref.finalize(self, _kill, proc)
             current = ""
+            proc.abort = self._tick_stop  # a stop ends the reloads too
             try:
                 for unit_id, record in list(self._units.items()):
                     if record.disabled:
@@ -625,9 +628,14 @@ class Sandbox:
                         record.loaded = True
                 return
             except WorkerStalled as stop:
+                if stop.reason == "interrupted":  # the run is stopping: nobody's fault
+                    self._dead = True
+                    raise WorkerInterrupted("the sandbox worker's restart was stopped") from None
                 record = self._units[current]
                 message = _hard_message(stop, self.tick_deadline_s)
                 self._fault(current, record.kind, "reload", message, None, "", self.ticks)
+            finally:
+                proc.abort = None
 
     def _stopped(self, exc: WorkerStalled | ChannelError, pending: list[str],
                  results: dict[str, CallResult], spent: float,

@@ -306,6 +306,8 @@ class WorkerProcess:
         Example:
             reply = proc.request(encode({"op": "memory", "id": "u1"}), 1.0)
         """
+        if self.abort is not None and self.abort():  # a stop: no new request is begun
+            raise self.stalled("interrupted", "the run is stopping")
         seq = self._nonce()
         watch = _Watch(self, deadline_s, stall_s, wall_s)
         self.started = watch.start
