@@ -283,3 +283,29 @@ def test_the_mcap_export_redacts_every_form(tmp_path: Path) -> None:
     needles = [f.encode() for f in forms(KEY).values()] + [TAIL.encode()]
     assert [n for n in needles if any(n in t for t in texts)] == []
     assert sum(REDACTED.encode() in t for t in texts) == len(forms(KEY)) + 1
+
+
+def test_requests_are_redacted_before_they_are_sent() -> None:
+    """A repair request quotes a unit's error, which may hold a key the unit joined at run time:
+    the provider (and the manual provider's request files) never see it."""
+    from lan2cb.llm.base import Message, Request, Response, Usage
+    from lan2cb.llm.redact import RedactingProvider
+
+    secret = "sk-live-0123456789abcdefXYZ"
+    seen: list[Request] = []
+
+    class Recorder:
+        model = "recorder"
+
+        def complete(self, request: Request) -> Response:
+            seen.append(request)
+            return Response("ok", Usage(1, 1, False), 0.0, self.model, request.stage)
+
+    quoted = f"node 3 execute raised ValueError: bad key {secret}"
+    request = Request("repair_code", (Message("system", "s"), Message("user", quoted)))
+    RedactingProvider(Recorder(), secrets=[secret]).complete(request)
+    assert secret not in seen[0].messages[1].content
+    assert "[REDACTED]" in seen[0].messages[1].content
+    plain = Request("code", (Message("user", "nothing secret"),))
+    RedactingProvider(Recorder(), secrets=[secret]).complete(plain)
+    assert seen[1] is plain

@@ -293,7 +293,8 @@ def _redact_data(data: Any, secrets: tuple[str, ...]) -> Any:
 
 
 class RedactingProvider:
-    """Wraps a provider so that no reply (or error) it returns carries a secret.
+    """Wraps a provider so that no request it sends, and no reply (or error) it returns, carries
+    a secret.
 
     The reply text and finish reason go through :func:`redact` with the secrets of the
     environment (:func:`known_secrets`, read once, here) and the wrapped provider's own key when
@@ -344,7 +345,15 @@ class RedactingProvider:
 
         Example:
             text = RedactingProvider(provider).complete(request).text  # never holds the key
+
+        The request's messages are redacted first (a repair request quotes what a unit raised,
+        which may be a key it joined at run time).
         """
+        if any(may_hold_secret(m.content, self._secrets) for m in request.messages):
+            # a repair quotes a unit's error, which may hold a key the unit joined at run time
+            messages = tuple(dataclasses.replace(m, content=redact(m.content, self._secrets))
+                             for m in request.messages)  # fmt: skip
+            request = dataclasses.replace(request, messages=messages)
         try:
             response = self.inner.complete(request)
         except LLMError as exc:
