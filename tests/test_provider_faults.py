@@ -330,10 +330,15 @@ def test_the_environment_url_is_named(env: None, monkeypatch: pytest.MonkeyPatch
         make_provider("llama3.1")
 
 
-def test_a_bad_base_url_on_the_command_line_is_exit_2_before_any_call(tmp_path: Path) -> None:
+@pytest.mark.parametrize("command", ["run", "bench"])
+def test_a_bad_base_url_on_the_command_line_is_exit_2_before_any_call(
+    tmp_path: Path, command: str
+) -> None:
     out = tmp_path / "run"
-    args = ["run", str(DATASET / MAIN), "--out", str(out), "--no-gif", "--model",
-            "openai/gpt-4.1", "--base-url", "http://[::1:1/v1"]  # fmt: skip
+    where = ["--only", MAIN.split("_")[0]] if command == "bench" else [str(DATASET / MAIN),
+                                                                      "--no-gif"]  # fmt: skip
+    args = [command, *where, "--out", str(out), "--model", "openai/gpt-4.1",
+            "--base-url", "http://[::1:1/v1"]  # fmt: skip
     result = CliRunner().invoke(app, args, env=ENV)
     assert result.exit_code == 2, result.output
     assert result.stderr.strip().splitlines() == [

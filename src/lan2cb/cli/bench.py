@@ -14,6 +14,7 @@ from ..errors import Lan2cbError
 if TYPE_CHECKING:
     pass
 
+from ..llm.factory import check_base_url
 from ..llm.retry import DEFAULT_TOTAL_TIMEOUT_S
 from .common import (
     EXIT_FAILED,
@@ -117,6 +118,8 @@ def bench(
         )
     console = _out()
     try:
+        if base_url is not None:
+            check_base_url(base_url)  # before any run (each would fail alone)
         missions = discover(dataset, only=[t for o in only or [] for t in o.split(",")])
         chosen = model or None
         modes = ("tree", "ready") if code == "both" else (code,)
