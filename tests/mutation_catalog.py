@@ -12,8 +12,9 @@ from collections.abc import Callable, Iterator
 from dataclasses import replace
 from typing import Any
 
+import mutation_faults as faults
 from fake_openai import FakeReply
-from mutations import FENCED, MAIN, PLANTED_KEY, REPLAN, SEED, Expect, Mutation, references
+from mutations import CHAIN, FENCED, MAIN, PLANTED_KEY, REPLAN, SEED, Expect, Mutation, references
 
 # -- the generator ----------------------------------------------------------------------------
 
@@ -612,7 +613,9 @@ def generate(seed: int = SEED) -> list[Mutation]:
         The mutations of every stage: standardise, dependencies, tree and code spread over the
         calls of the main and the replanning mission (:data:`SPREAD`), replan on the replanning
         mission, ready and status (``--faithful``) on the main one; the transport faults (wire
-        mutations) on each of standardise, dependencies, tree and code in turn.
+        mutations) on each of standardise, dependencies, tree and code in turn; then the numbers,
+        depth, long strings, escaped keys, code headers, tree rules and provider bodies of
+        :mod:`mutation_faults` (less its ``PENDING_PRODUCT_FIXES``).
 
     Example:
         ids = [m.id for m in generate()]
@@ -641,4 +644,6 @@ def generate(seed: int = SEED) -> list[Mutation]:
         solo = m.name in SOLO.get(m.stage, ()) and (m.stage, m.name) not in seen
         seen.add((m.stage, m.name))
         result.append(replace(m, solo=solo))
-    return result
+    pending = set(faults.PENDING_PRODUCT_FIXES)
+    more = faults.generate(seed, faults.load_of(result), CHAIN)
+    return result + [m for m in more if m.id not in pending]

@@ -14,9 +14,10 @@ it served (:class:`Served`) and the reason each repair request gave.
 
 Several mutations share one run (:func:`plan_cases`): one queue per slot, each must-reject
 mutation followed by the next one in the repair rounds (a *chain*), then the reference reply, and
-several slots per run, so that more than 150 bad replies cost a few dozen runs. Some mutations also
+several slots per run, so that more than 400 bad replies cost a few dozen runs. Some mutations also
 run alone with ``--max-repairs 0``, where their reason must end the run; transport failures that
-end the run always run alone.
+end the run always run alone. Mutations that need more ``lan2cb run`` options
+(:attr:`Mutation.options`: ``--no-template``, ``--max-cost``) share runs only among themselves.
 
 The mutations (:func:`mutation_catalog.generate`): truncated, empty, prose and non-JSON replies, JSON of the wrong
 type, wrong field types (``after: 2``, ``after: [[1, 2]]``, tasks as objects, ``robot_ids:
@@ -25,7 +26,11 @@ all-Success trees, a 1000-action tree, code with syntax errors, forbidden import
 exceptions, wrong function names or missing units, content as a list of parts, ``finish_reason:
 "length"``, HTTP 500 / 429 / 4xx, dropped and truncated bodies, usage garbage ("many", negative,
 huge), unicode junk (bidi controls, lone surrogates, NUL bytes), prose around JSON, and the API key
-echoed.
+echoed; and (:mod:`mutation_faults`) 5,000-digit, 20-digit, ``1e400``, ``-1`` and NaN numbers in
+every integer field, nesting 150 and 300 deep, 300,000-character strings, the key JSON-, Python-
+and URL-escaped or joined at run time, bad code block headers, trees against the rules (also
+replanned, also under ``--faithful --no-template``), ready lists driving a robot twice, and
+provider bodies of the wrong shape or with 400-digit usage counts (also under ``--max-cost``).
 
 The runs write code per batch of ready actions (``--code ready``, the paper's call order, on which
 the slots are defined); the default whole-tree mode calls the same code stage, once
@@ -78,17 +83,20 @@ CALL_ORDER: dict[str, tuple[tuple[str, int], ...]] = {
              ("tree", 1), ("code", 1), ("code", 2)),
 }  # fmt: skip
 """The slots of each mission in the order the pipeline calls them (ready/status: --faithful)."""
-CHAIN = 4
-"""Most mutations in one slot of a shared run (they use the repair rounds: ``--max-repairs 4``)."""
-PER_RUN = 16
+CHAIN = 6
+"""Most mutations in one slot of a shared run (they use the repair rounds: ``--max-repairs 6``)."""
+PER_RUN = 32
 """Most mutations in one shared run."""
 
 DERAILERS = ("root_only_action", "huge_tree_1000_actions", "deep_tree_300_levels",
              "returns_none", "finished_returns_string", "mission_always_true", "not_yet_ready",
-             "empty_statuses")  # fmt: skip
+             "empty_statuses", "finished_returns_2_64")  # fmt: skip
 """Mutations that, accepted, change the course of a run (see :attr:`Mutation.derails`)."""
 RETRIED = ("http_500_once", "http_429_once", "http_503_twice", "http_500_echoes_key",
-           "body_truncated", "connection_dropped")  # fmt: skip
+           "body_truncated", "connection_dropped",
+           # a body of the wrong shape (tests/mutation_faults.py) is a server fault, retried
+           "message_number", "message_list", "message_null", "message_string", "choices_empty",
+           "choices_object", "choices_null", "body_list", "body_null")  # fmt: skip
 """Transport faults the client retries (see :attr:`Mutation.retried`)."""
 
 STAGE_PROMPTS: tuple[tuple[str, str], ...] = (
@@ -189,6 +197,8 @@ class Mutation:
             only for the units still failing, so in a slot only mutations breaking execute (or
             all units) lead or follow others.
         wire: a fault of the transport or the reply's shape around the reference text.
+        options: more ``lan2cb run`` options (``--no-template``, ``--max-cost 5``); only
+            mutations with the same options share a run.
     """
 
     stage: str
@@ -202,6 +212,7 @@ class Mutation:
     solo: bool = False
     unit: str = "all"
     wire: bool = False
+    options: tuple[str, ...] = ()
 
     @property
     def slot(self) -> tuple[str, int]:
@@ -381,6 +392,7 @@ class Case:
         faithful: run with ``--faithful``.
         max_repairs: ``--max-repairs`` (0 for solo mutations: the first bad reply ends the run).
         mutations: the mutations, in serving order per slot.
+        options: more ``lan2cb run`` options (those of its mutations).
     """
 
     id: str
@@ -388,6 +400,7 @@ class Case:
     faithful: bool
     max_repairs: int
     mutations: list[Mutation] = field(default_factory=list)
+    options: tuple[str, ...] = ()
 
     def args(self, out: Path, base_url: str) -> list[str]:
         """The ``lan2cb run`` arguments."""
@@ -395,7 +408,7 @@ class Case:
                 "--model", "openai/gpt-4.1", "--base-url", base_url,
                 "--max-time", f"{MAX_TIME[self.mission]:g}", "--max-wall", "30",
                 "--max-repairs", str(self.max_repairs), "--code", "ready"]  # fmt: skip
-        return [*args, "--faithful"] if self.faithful else args
+        return [*args, *(["--faithful"] if self.faithful else []), *self.options]
 
 
 @dataclass
@@ -483,13 +496,18 @@ def _chains(pool: list[Mutation]) -> list[list[Mutation]]:
     return chains
 
 
+def _stop(run: Case, order: dict[tuple[str, int], int]) -> int:
+    """The place of the first slot ``run`` cannot hold (a derailing chain's slot and later)."""
+    return min((order[o.slot] for o in run.mutations if o.derails), default=len(order))
+
+
 def _fits(run: Case, chain: list[Mutation], order: dict[tuple[str, int], int]) -> bool:
     """Whether ``chain`` may join ``run``: room left, its slot free, and no derailing chain with
     a slot called later than another's (``order``: each slot's place in the call order). A run
     joined by a ready/status chain becomes ``--faithful``."""
     at = order[chain[0].slot]
     taken = [order[o.slot] for o in run.mutations]
-    stop = min((order[o.slot] for o in run.mutations if o.derails), default=len(order))
+    stop = _stop(run, order)
     return (
         len(run.mutations) + len(chain) <= PER_RUN
         and at not in taken
@@ -518,13 +536,13 @@ def plan_cases(mutations: list[Mutation]) -> list[Case]:
     """
     cases = [Case(f"control-{m.split('_')[0]}{'-faithful' * f}", m, f, CHAIN)
              for m, f in ((MAIN, False), (MAIN, True), (REPLAN, False))]  # fmt: skip
-    slots: dict[str, dict[tuple[str, int], list[Mutation]]] = {}
+    slots: dict[tuple[str, tuple[str, ...]], dict[tuple[str, int], list[Mutation]]] = {}
     for m in mutations:
         if m.solo or m.fatal:
-            cases.append(Case(f"alone-{m.id}", m.mission, m.faithful, 0, [m]))
+            cases.append(Case(f"alone-{m.id}", m.mission, m.faithful, 0, [m], m.options))
         else:
-            slots.setdefault(m.mission, {}).setdefault(m.slot, []).append(m)
-    for mission, by_slot in slots.items():
+            slots.setdefault((m.mission, m.options), {}).setdefault(m.slot, []).append(m)
+    for (mission, options), by_slot in slots.items():
         order = {slot: i for i, slot in enumerate(CALL_ORDER[mission])}
         chains = [c for pool in by_slot.values() for c in _chains(pool)]
         # the chains that derail a run first, latest slots first (their company: earlier slots),
@@ -534,18 +552,19 @@ def plan_cases(mutations: list[Mutation]) -> list[Case]:
         runs: list[Case] = []
         for chain in chains:
             faithful = any(m.faithful for m in chain)
-            fitting = [r for r in runs if _fits(r, chain, order)]
-            home = next((r for r in fitting if r.faithful == faithful), None)
-            home = home or next(iter(fitting), None)
+            # the run a derailing chain restricts most first: the others stay for later slots
+            fitting = sorted((r for r in runs if _fits(r, chain, order)),
+                             key=lambda r: (r.faithful != faithful, _stop(r, order)))  # fmt: skip
+            home = next(iter(fitting), None)
             if home is None:
-                home = Case("", mission, faithful, CHAIN)
+                home = Case("", mission, faithful, CHAIN, options=options)
                 runs.append(home)
             home.faithful = home.faithful or faithful
             home.mutations.extend(chain)
+        tag = "".join(o.strip("-") + "-" for o in options if o.startswith("--"))
         for i, run in enumerate(runs):
-            run.id = (
-                f"shared-{mission.split('_')[0]}-{'faithful' if run.faithful else 'plain'}-{i:02d}"
-            )
+            kind = "faithful" if run.faithful else "plain"
+            run.id = f"shared-{mission.split('_')[0]}-{tag}{kind}-{i:02d}"
         cases += runs
     return cases
 
@@ -559,7 +578,7 @@ def main(argv: list[str]) -> int:
     from mutation_catalog import generate
 
     for m in [m for m in generate() if any(m.id.startswith(a) for a in argv)]:
-        case = Case(m.id, m.mission, m.faithful, 0 if m.solo else 2, [m])
+        case = Case(m.id, m.mission, m.faithful, 0 if m.solo else 2, [m], m.options)
         with tempfile.TemporaryDirectory() as tmp:
             run = run_case(case, Path(tmp) / "run")
             record = run.record or {}

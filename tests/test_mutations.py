@@ -1,24 +1,28 @@
-"""The mutation suite: more than 150 generated bad LLM replies, across every stage, served by the
+"""The mutation suite: more than 400 generated bad LLM replies, across every stage, served by the
 fake OpenAI server to ``lan2cb run`` in-process (``tests/mutations.py`` makes them and groups
 them into runs).
 
 Every run must end cleanly: no traceback, exit status 0 or 1, a ``result.json`` with a stop
 reason and, when the run did not succeed, a reason (``message``, ``stop_message`` or ``verdict``)
 that the console shows too; the planted API key appears in no file of the run folder and not on
-the console. Every mutation must be served, and handled as its kind says: a bad reply is sent
-back for repair with a reason (or ends the run with one), a fault the pipeline can absorb (a
-retried HTTP error, usage garbage, content as a list of parts) is absorbed.
+the console, in clear or escaped (JSON, Python, URL, HTML). Every mutation must be served, and
+handled as its kind says: a bad reply is sent back for repair with a reason (or ends the run with
+one), a fault the pipeline can absorb (a retried HTTP error, usage garbage, content as a list of
+parts) is absorbed.
 """
 
 from __future__ import annotations
 
 import collections
 import json
+import re
+import unicodedata
 from pathlib import Path
 
 import pytest
 
 import mutation_catalog as catalog
+import mutation_faults as faults
 import mutations as mut
 
 MUTATIONS = catalog.generate()
@@ -39,13 +43,55 @@ def _shown(reason: str, output: str) -> bool:
     return first in " ".join(output.split())
 
 
+_ESCAPED = re.compile(
+    r"\\+u([0-9a-fA-F]{4})|\\+U([0-9a-fA-F]{8})|\\+x([0-9a-fA-F]{2})|\\+([0-7]{3})"
+    r"|\\+N\{([A-Z0-9 -]{1,60})\}|%([0-9a-fA-F]{2})|&#(\d{1,7});|&#[xX]([0-9a-fA-F]{1,6});"
+    r"|&(amp);"
+)
+"""One escaped character: JSON and Python ``\\u0073`` ``\\U00000073`` ``\\x73`` ``\\163``
+``\\N{...}`` (any number of backslashes), URL ``%73``, HTML ``&#115;`` ``&#x73;`` ``&amp;``."""
+
+
+def _unescaped_char(match: re.Match[str]) -> str:
+    hexa = match.group(1) or match.group(2) or match.group(3) or match.group(6)
+    try:
+        if hexa:
+            return chr(int(hexa, 16))
+        if match.group(4):
+            return chr(int(match.group(4), 8))
+        if match.group(5):
+            return unicodedata.lookup(match.group(5))
+        if match.group(7):
+            return chr(int(match.group(7)))
+        if match.group(8):
+            return chr(int(match.group(8), 16))
+    except (KeyError, ValueError):
+        return match.group(0)
+    return "&"
+
+
+def unescaped(text: str) -> str:
+    """``text`` with every escaped character of :data:`_ESCAPED` decoded, until none is left
+    (``%2573`` and ``&amp;#115;`` too): a key in any such form is then in clear."""
+    for _ in range(4):
+        decoded = _ESCAPED.sub(_unescaped_char, text)
+        if decoded == text:
+            break
+        text = decoded
+    return text
+
+
+def holds_secret(text: str, secret: str) -> bool:
+    """Whether ``text`` holds ``secret`` in clear or escaped (see :func:`unescaped`)."""
+    return secret in text or secret in unescaped(text)
+
+
 def _leaks(folder: Path, secret: str) -> list[str]:
-    """The files under ``folder`` whose bytes contain ``secret``."""
-    needle = secret.encode()
+    """The files under ``folder`` that hold ``secret``, in clear or escaped."""
     return sorted(
         str(p.relative_to(folder))
         for p in folder.rglob("*")
-        if p.is_file() and needle in p.read_bytes()
+        if p.is_file() and holds_secret(p.read_bytes().decode("utf-8", "replace"), secret)
     )
 
 
@@ -58,7 +104,7 @@ def problems_of(run: mut.Run) -> list[str]:
         problems.append(f"exit status {run.exit_code}, not 0 or 1")
     if "Traceback" in run.output:
         problems.append("a traceback on the console")
-    if mut.PLANTED_KEY in run.output:
+    if holds_secret(run.output, mut.PLANTED_KEY):
         problems.append("the API key on the console")
     leaked = _leaks(run.out, mut.PLANTED_KEY) if run.out.is_dir() else []
     if leaked:
@@ -104,8 +150,8 @@ def test_mutated_replies_end_cleanly(case: mut.Case, tmp_path: Path) -> None:
     )
 
 
-def test_the_suite_covers_every_stage_with_150_mutations() -> None:
-    assert len(MUTATIONS) >= 150
+def test_the_suite_covers_every_stage_with_400_mutations() -> None:
+    assert len(MUTATIONS) >= 400
     assert len({m.id for m in MUTATIONS}) == len(MUTATIONS)
     by_stage = collections.Counter(m.stage for m in MUTATIONS)
     assert set(by_stage) == set(mut.STAGES)
@@ -115,8 +161,27 @@ def test_the_suite_covers_every_stage_with_150_mutations() -> None:
     for name in ("all_success", "robot_ids_true", "cycle", "after_int", "after_nested",
                  "huge_tree_1000_actions", "content_list", "finish_length_cut", "http_500_once",
                  "http_429_once", "usage_many", "key_echoed", "infinite_loop",
-                 "forbidden_import", "missing_execute", "wrong_function_name"):  # fmt: skip
+                 "forbidden_import", "missing_execute", "wrong_function_name",
+                 "parallel_same_robot_faithful_no_template", "two_drivers", "header_5000_digits",
+                 "raises_joined_key", "key_url_encoded", "usage_400_digits_max_cost",
+                 "cached_negative", "returns_robot_2_64"):  # fmt: skip
         assert any(m.name == name for m in MUTATIONS), name
+    if faults.BODY_REPLIES:
+        for name in ("message_number", "message_list", "message_null", "choices_empty",
+                     "choices_object", "key_escaped_in_body"):  # fmt: skip
+            assert any(m.name == name for m in MUTATIONS), name
+    # issue 21's shapes at every JSON stage: huge numbers, depth, long strings, escaped keys
+    for stage in ("dependencies", "tree", "replan", "ready", "status"):
+        names = " ".join(m.name for m in MUTATIONS if m.stage == stage)
+        for shape in ("5000_digits", "5000_digit", "20_digits", "nested_150", "nested_300",
+                      "300k_chars", "key_escaped", "given_up"):  # fmt: skip
+            assert shape in names, (stage, shape)
+    replanned = " ".join(
+        m.name for m in MUTATIONS if (m.mission, m.slot) == (mut.REPLAN, ("tree", 1))
+    )
+    for shape in ("idx_5000_digits", "idx_past_id_range", "idx_duplicate", "parallel_same_robot"):
+        assert shape in replanned, shape  # the tree after a replan
+    assert not set(faults.PENDING_PRODUCT_FIXES) & {m.id for m in MUTATIONS}
 
 
 def test_the_mutations_are_deterministic() -> None:
