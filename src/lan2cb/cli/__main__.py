@@ -1,5 +1,5 @@
 """``python -m lan2cb.cli``."""
 
-from . import app
+from . import main
 
-app()
+main()
