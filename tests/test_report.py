@@ -214,6 +214,21 @@ def test_partial_run_folder_and_not_a_run_folder(tmp_path: Path) -> None:
     assert "M9" in html and "no tree events" in html and "no verdict" in html
 
 
+@pytest.mark.parametrize(("name", "text", "reason"), [
+    ("result.json", '{"a": ' + "1" * 5000 + "}", "not valid JSON"),
+    ("result.json", "[" * 100_000 + "]" * 100_000, "not valid JSON"),
+    ("mission.yaml", "a: [" + "[" * 500 + "]" * 500 + "]", "not valid YAML"),
+])  # fmt: skip
+def test_a_damaged_run_folder_is_one_line(tmp_path: Path, name: str, text: str,
+                                          reason: str) -> None:  # fmt: skip
+    (tmp_path / "session.jsonl").write_text("")
+    (tmp_path / "mission.yaml").write_text("id: M9\n")
+    (tmp_path / name).write_text(text)
+    result = CliRunner().invoke(app, ["render", str(tmp_path), "--no-gif"])
+    assert result.exit_code == 2, result.output
+    assert "Traceback" not in result.output and reason in result.output
+
+
 def _tree(root_status: str, child: int, status: str, name: str = "root") -> dict:
     leaf = {
         "idx": child,

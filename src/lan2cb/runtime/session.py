@@ -126,6 +126,7 @@ def read_session(path: str | Path) -> Iterator[dict[str, Any]]:
             if not line:
                 continue
             try:
-                yield json.loads(line)
-            except json.JSONDecodeError:
+                event = json.loads(line)
+            except (ValueError, RecursionError):  # torn, a number past 4300 digits, too deep
                 return
+            yield event

@@ -22,6 +22,7 @@ from collections.abc import Iterable
 from pathlib import Path
 from typing import Any
 
+import yaml
 from jinja2 import Environment, PackageLoader, StrictUndefined
 
 from ..errors import Lan2cbError
@@ -241,6 +242,21 @@ def _picture(run_dir: Path, mission: dict[str, Any]) -> dict[str, str] | None:
     return {"uri": uri, "caption": "robot trails and final object positions (no replay.gif)"}
 
 
+def _read_text(path: Path) -> str:
+    try:
+        return path.read_text(encoding="utf-8")
+    except (OSError, UnicodeDecodeError) as exc:
+        raise Lan2cbError(f"{path}: cannot be read ({exc})") from None
+
+
+def _read_json(path: Path) -> Any:
+    """A run folder's JSON file; a damaged one is one line (a Lan2cbError), never a traceback."""
+    try:
+        return json.loads(_read_text(path))
+    except (ValueError, RecursionError) as exc:
+        raise Lan2cbError(f"{path}: not valid JSON ({str(exc)[:200]})") from None
+
+
 def load_run(run_dir: Path) -> dict[str, Any]:
     """Everything the report shows, read from a run folder, as template variables.
 
@@ -262,13 +278,17 @@ def load_run(run_dir: Path) -> dict[str, Any]:
     result_path, session_path = run_dir / "result.json", run_dir / "session.jsonl"
     if not result_path.is_file() and not session_path.is_file():
         raise Lan2cbError(f"{run_dir} is not a run folder: it has no result.json or session.jsonl")
-    record = json.loads(result_path.read_text(encoding="utf-8")) if result_path.is_file() else {}
+    record = _read_json(result_path) if result_path.is_file() else {}
+    record = record if isinstance(record, dict) else {}
     events = list(read_session(session_path)) if session_path.is_file() else []
     mission_path = run_dir / "mission.yaml"
-    mission = parse_yaml(mission_path.read_text(encoding="utf-8")) if mission_path.is_file() else {}
+    try:
+        mission = parse_yaml(_read_text(mission_path)) if mission_path.is_file() else {}
+    except yaml.YAMLError as exc:
+        raise Lan2cbError(f"{mission_path}: not valid YAML ({str(exc).splitlines()[0]})") from None
     mission = mission if isinstance(mission, dict) else {}
     bt_path = run_dir / "plan" / "bt.json"
-    tree = json.loads(bt_path.read_text(encoding="utf-8")) if bt_path.is_file() else None
+    tree = _read_json(bt_path) if bt_path.is_file() else None
     if tree is None:
         tree = next((e["tree"] for e in reversed(events) if e.get("event") == "tree"), None)
     end = record.get("sim_time_s")
