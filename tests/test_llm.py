@@ -488,3 +488,12 @@ def test_backoff_delay_within_the_time_left() -> None:
     assert backoff.delay_within(1, rng, 3600.0, math.inf) == 60.0  # capped without a budget
     assert backoff.delay_within(1, rng, 3600.0, 120.0) is None  # uncapped wait beyond the left
     assert backoff.delay_within(1, rng, None, 0.0) is None
+
+
+def test_a_damaged_recorded_usage_is_estimated_not_a_crash() -> None:
+    from lan2cb.llm.base import Usage
+
+    usage = Usage.from_dict({"input_tokens": "lots", "output_tokens": 10**400, "estimated": False})
+    assert (usage.input_tokens, usage.output_tokens, usage.estimated) == (0, 0, True)
+    good = Usage.from_dict({"input_tokens": 5, "output_tokens": 3, "estimated": False})
+    assert (good.input_tokens, good.output_tokens, good.estimated) == (5, 3, False)

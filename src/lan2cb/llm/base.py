@@ -136,7 +136,9 @@ class Usage:
 
     @classmethod
     def from_dict(cls, data: dict[str, Any]) -> Usage:
-        """The usage recorded by :meth:`to_dict` (missing counts are 0, missing flag is True).
+        """The usage recorded by :meth:`to_dict` (missing counts are 0, missing flag is True; a
+        count that is no whole number from 0 to 10^12, as in a damaged log, is 0 and the usage
+        estimated).
 
         Args:
             data: a dict with ``input_tokens``, ``output_tokens`` and optionally
@@ -148,12 +150,26 @@ class Usage:
         Example:
             usage = Usage.from_dict(record["response"]["usage"])
         """
+        names = ("input_tokens", "output_tokens", "cached_input_tokens")
+        counts = {k: _recorded_count(data.get(k, 0)) for k in names}
+        damaged = any(counts[k] is None for k in names)
         return cls(
-            input_tokens=int(data.get("input_tokens", 0)),
-            output_tokens=int(data.get("output_tokens", 0)),
-            estimated=bool(data.get("estimated", True)),
-            cached_input_tokens=int(data.get("cached_input_tokens", 0)),
+            input_tokens=counts["input_tokens"] or 0,
+            output_tokens=counts["output_tokens"] or 0,
+            estimated=bool(data.get("estimated", True)) or damaged,
+            cached_input_tokens=counts["cached_input_tokens"] or 0,
         )
+
+
+MAX_RECORDED_TOKENS = 10**12
+"""The largest token count a recorded usage may hold."""
+
+
+def _recorded_count(value: Any) -> int | None:
+    """A recorded token count; None when it is none (a string, a float, huge, negative)."""
+    if isinstance(value, int) and not isinstance(value, bool) and 0 <= value <= MAX_RECORDED_TOKENS:
+        return value
+    return None
 
 
 @dataclass(frozen=True)
