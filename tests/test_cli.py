@@ -336,3 +336,23 @@ def test_bad_input_lines_are_terminal_safe(tmp_path: Path) -> None:
     assert result.exit_code == 2
     assert "\x1b" not in result.stderr and "\u202e" not in result.stderr
     assert r"evil\x1b[31m\u202e.yaml: file not found" in result.stderr
+
+
+@pytest.mark.parametrize(("content", "reason"), [
+    (b"visit region 0 \xff\xfe\n", "not UTF-8 text (byte 0xff)"),
+    (None, "--world is only for a plain-text mission"),  # a folder: a mission folder
+])  # fmt: skip
+def test_a_plain_text_mission_that_cannot_be_read_is_one_line(
+    tmp_path: Path, content: bytes | None, reason: str
+) -> None:
+    mission = tmp_path / "mission.txt"
+    if content is None:
+        mission.mkdir()
+    else:
+        mission.write_bytes(content)
+    out = tmp_path / "run"
+    args = ["run", str(mission), "--world", str(demo_world_path()), "--out", str(out), "--no-gif"]
+    result = CliRunner().invoke(app, args)
+    assert result.exit_code == 2, result.output
+    assert "Traceback" not in result.output and reason in result.output
+    assert not out.exists()

@@ -318,6 +318,7 @@ def _rerun(path: Path, world: Path | None, console: Console) -> Rerun | None:
 
 def _load_mission_arg(path: Path, world: Path | None) -> tuple[Mission, Path | None]:
     """The mission a ``run`` argument names, and its folder (None for a plain-text mission)."""
+    from ..files import read_text
     from ..mission import Mission, load_mission, mission_path
 
     if world is not None and (path.is_dir() or path.suffix in (".yaml", ".yml")):
@@ -328,10 +329,7 @@ def _load_mission_arg(path: Path, world: Path | None) -> tuple[Mission, Path | N
     if path.suffix in (".txt", ".md") or (world is not None and path.is_file()):
         if world is None:
             raise Lan2cbError(f"{path}: a plain-text mission needs --world WORLD.yaml")
-        try:
-            text = path.read_text(encoding="utf-8")
-        except OSError as exc:
-            raise Lan2cbError(f"{path}: cannot read: {exc.strerror or exc}") from None
+        text = read_text(path)  # (a ValidationError of one line: missing, folder, not UTF-8, huge)
         return Mission(id=path.stem, description=text.strip(), world=load_world(world)), None
     mission = load_mission(mission_path(path))
     return mission, mission_path(path).parent
