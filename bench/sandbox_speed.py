@@ -2,8 +2,8 @@
 
 Cases:
 - ``tick_batch_10_units``: one tick of 10 trivial units (3 action nodes with execute, trigger and
-  finished, plus mission_finished) on a 6-robot state, host -> worker -> host, results checked.
-  Target: < 200 microseconds.
+  finished, plus mission_finished) on a 6-robot state, host -> worker -> host, results checked,
+  the reply confirmed (one more round trip: about 50 microseconds). Target: < 250 microseconds.
 - ``tick_batch_10_units_20_robots``: the same on a 20-robot state (execute units drive more robots).
 - ``tick_batch_10_conditions``: 10 trivial condition units (pure sandbox overhead).
 - ``tick_follow_path_500_points``: one execute unit that rebuilds the same 500-point
