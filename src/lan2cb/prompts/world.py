@@ -78,13 +78,17 @@ def describe_world(world: World) -> str:
     for o in world.objects:
         if o.motion is not None:
             m = o.motion
-            how = (
-                f"moves along {' '.join(_pt(p) for p in m.path)} at {_num(m.speed)} m/s, "
-                + _path_end(m)
-                if m.path is not None
-                else f"moves with velocity {_pt(m.velocity)} m/s, bouncing off walls"  # type: ignore[arg-type]
-            )
-            lines.append(f"object {o.id} {how}")
+            if m.goal_region is not None:
+                how = (
+                    f"heads straight for region {m.goal_region} (its centroid) at "
+                    f"{_num(m.speed)} m/s and waits there"
+                )
+            elif m.path is not None:
+                path = " ".join(_pt(p) for p in m.path)
+                how = f"moves along {path} at {_num(m.speed)} m/s, " + _path_end(m)
+            else:
+                how = f"moves with velocity {_pt(m.velocity)} m/s, bouncing off walls"  # type: ignore[arg-type]
+            lines.append(f"object {o.id} {how}" + _reaction(m))
     for r in world.regions:
         tag = " FORBIDDEN" if r.forbidden else ""
         name = f" '{r.name}'" if r.name else ""
@@ -120,6 +124,28 @@ def _separation(world: World) -> str:
     else:
         gap = "the two radii + 0.05 m"
     return f"min_separation {gap}: the safety shield keeps robot centres at least this far apart"
+
+
+def _reaction(motion: TargetMotion) -> str:
+    """How a target reacts to robots ("" when it ignores them), for its world-text line."""
+    parts = []
+    if motion.flee is not None:
+        back = (
+            "heads for its region again"
+            if motion.goal_region is not None
+            else "walks back to its path and goes on"
+        )
+        parts.append(
+            f"flees robots closer than {_num(motion.flee.radius)} m at "
+            f"{_num(motion.flee.speed)} m/s (straight away from them, nearest weigh most; "
+            f"stays in the arena), otherwise {back}"
+        )
+    if motion.capture_radius is not None:
+        parts.append(
+            f"caught when a robot's centre is within {_num(motion.capture_radius)} m of its "
+            "centre: then it stops for good (velocity 0)"
+        )
+    return "; " + "; ".join(parts) if parts else ""
 
 
 def _path_end(motion: TargetMotion) -> str:

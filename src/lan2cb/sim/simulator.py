@@ -4,7 +4,8 @@ One :meth:`Simulator.step` advances the world by ``world.dt`` seconds:
 
 1. robots take the commanded velocities (speed-clamped; unicycles turn at a limited rate);
 2. herdable objects move by the Strombom model (:mod:`.herding`) from the state at the start of
-   the tick, targets move along their path or velocity (:mod:`.targets`), static objects stay;
+   the tick, targets move along their path or velocity, or react to the robots' positions at
+   the start of the tick (:mod:`.targets`, :mod:`.reactive`), static objects stay;
 3. every moving disc is pushed out of obstacles and kept inside the arena (:mod:`.collisions`);
 4. coverage of regions is updated (:mod:`.coverage`) and a frame is recorded (:mod:`.trajectory`).
 
@@ -122,7 +123,9 @@ class Simulator:
         )
         self._target_rows = _index(target_rows + n)
         self._targets = (
-            Targets([objects[i] for i in target_rows], world.arena) if len(target_rows) else None
+            Targets([objects[i] for i in target_rows], world.arena, world.regions)
+            if len(target_rows)
+            else None
         )
 
         pos = np.zeros((n + m, 2))
@@ -344,7 +347,7 @@ class Simulator:
         if self._herd is not None:
             new[self._herd_rows] = self._herd.step(old[self._herd_rows], old[:n])
         if self._targets is not None:
-            new[self._target_rows] = self._targets.step(old[self._target_rows], dt)
+            new[self._target_rows] = self._targets.step(old[self._target_rows], dt, old[:n])
         self._collide(new, old)
         self._set_state(new, (new - old) / dt, headings)
         self._advance(None)

@@ -6,6 +6,9 @@ between the two ends (``at_end: reverse``) or halts for good at the last point (
 A target starts at the point of its path nearest to its world ``position``.
 Velocity targets move with ``motion.velocity`` and reflect the velocity component normal to an
 arena wall or obstacle they hit (:meth:`Targets.bounce`).
+Reactive targets (``flee``, ``capture_radius`` or ``goal_region``) also see the robots: they flee,
+get caught or head for a region as :mod:`.reactive` describes. Targets without these options
+ignore robots and move exactly as above.
 
 All targets are updated together with vectorised numpy: the arc-length parameters of every path
 live in one global axis, so locating the current segment is a single ``searchsorted``.
@@ -17,7 +20,8 @@ from collections.abc import Sequence
 
 import numpy as np
 
-from ..world.model import Arena, WorldObject
+from ..world.model import Arena, Region, WorldObject
+from .reactive import FLEE, GO_ON, Reactive
 
 
 def _segments(points: np.ndarray, loop: bool) -> tuple[np.ndarray, np.ndarray]:
@@ -42,13 +46,19 @@ class Targets:
 
     Args:
         objects: The target objects (each with ``motion``), in the order of their rows.
-        arena: The arena whose walls velocity targets bounce off.
+        arena: The arena whose walls velocity targets bounce off (and fleeing targets stay in).
+        regions: The world's regions, where goal-region targets find their goal.
+
+    Raises:
+        ValueError: A target's ``goal_region`` is not among ``regions``.
 
     Example:
         targets = Targets([o for o in world.objects if o.kind == "target"], world.arena)
     """
 
-    def __init__(self, objects: Sequence[WorldObject], arena: Arena) -> None:
+    def __init__(
+        self, objects: Sequence[WorldObject], arena: Arena, regions: Sequence[Region] = ()
+    ) -> None:
         self.count = len(objects)
         radii = np.array([o.radius for o in objects], dtype=np.float64).reshape(-1, 1)
         self._lo = np.array([arena.xmin, arena.ymin]) + radii
@@ -69,6 +79,12 @@ class Targets:
         ).reshape(-1, 2)
         """(V, 2) current velocities (m/s) of the velocity targets, updated by bounces."""
         self._init_paths([objects[i] for i in self.path_rows])
+        reactive = Reactive(objects, regions)
+        self.reactive: Reactive | None = reactive if len(reactive.rows) else None
+        """The robot-aware part of the motion (None when no target reacts to robots)."""
+        if self.reactive is not None:
+            where = {int(row): k for k, row in enumerate(self.reactive.rows)}
+            self._path_react = np.array([where.get(int(i), -1) for i in self.path_rows], dtype=int)
 
     def _init_paths(self, objects: Sequence[WorldObject]) -> None:
         starts, vecs, seg_start, base, lengths, speeds, loops, arc0 = [], [], [], [], [], [], [], []
@@ -150,12 +166,16 @@ class Targets:
             out[self.path_rows] = self.path_positions()
         return out
 
-    def step(self, positions: np.ndarray, dt: float) -> np.ndarray:
+    def step(
+        self, positions: np.ndarray, dt: float, robots: np.ndarray | None = None
+    ) -> np.ndarray:
         """Positions after one tick (before obstacle collisions).
 
         Args:
             positions: (T, 2) current target positions in metres.
             dt: Time step in seconds.
+            robots: (N, 2) robot positions at the start of the tick, which reactive targets
+                react to (None: no robots).
 
         Returns:
             (T, 2) new positions in metres (a new array); velocity targets already bounced off
@@ -165,6 +185,8 @@ class Targets:
             new_positions = targets.step(target_positions, world.dt)
         """
         out = np.array(positions, dtype=np.float64)
+        if self.reactive is not None:
+            return self._step_reactive(self.reactive, out, dt, robots)
         if len(self.path_rows):
             arc = self.arc + self._speed * dt
             self.arc = np.where(
@@ -173,6 +195,51 @@ class Targets:
                 np.mod(arc, np.where(self._period > 0, self._period, 1.0)),
             )
             out[self.path_rows] = self.path_positions()
+        self._step_velocities(out, dt)
+        return out
+
+    def _advance_arc(self, ds: np.ndarray) -> None:
+        arc = self.arc + ds
+        self.arc = np.where(
+            self._stop,
+            np.minimum(arc, self._length),
+            np.mod(arc, np.where(self._period > 0, self._period, 1.0)),
+        )
+
+    def _step_reactive(
+        self, react: Reactive, out: np.ndarray, dt: float, robots: np.ndarray | None
+    ) -> np.ndarray:
+        """:meth:`step` when some targets react to robots (``out``: positions, updated)."""
+        rows = react.rows
+        action, away = react.decide(out[rows], robots)
+        if len(self.path_rows):
+            before = self.path_positions()
+            k = self._path_react
+            mine = k >= 0
+            act = np.where(mine, action[np.maximum(k, 0)], GO_ON)
+            gap = out[self.path_rows] - before
+            on = np.hypot(gap[:, 0], gap[:, 1]) <= 1e-6
+            advance = ~mine | ((act == GO_ON) & on)
+            self._advance_arc(np.where(advance, self._speed * dt, 0.0))
+            now = self.path_positions()
+            out[self.path_rows[advance]] = now[advance]
+            back = mine & (act == GO_ON) & ~on  # walking back to where it broke off
+            if back.any():
+                goals = out[rows].copy()
+                goals[k[back]] = before[back]
+                out[self.path_rows[back]] = react.towards(out[rows], goals, dt)[k[back]]
+        self._step_velocities(out, dt)
+        go = (action == GO_ON) & react.is_goal
+        if go.any():
+            out[rows[go]] = react.towards(out[rows], react.goals, dt)[go]
+        flee = action == FLEE
+        if flee.any():
+            r = rows[flee]
+            p = out[r] + away[flee] * (react.flee_speed()[flee] * dt)[:, None]
+            out[r] = np.minimum(np.maximum(p, self._lo[r]), self._hi[r])
+        return out  # caught targets (CAUGHT) keep their position
+
+    def _step_velocities(self, out: np.ndarray, dt: float) -> None:
         if len(self.velocity_rows):
             rows = self.velocity_rows
             p = out[rows] + self.velocities * dt
@@ -183,7 +250,6 @@ class Targets:
             v = self.velocities
             self.velocities = np.where(below, np.abs(v), np.where(above, -np.abs(v), v))
             out[rows] = np.minimum(np.maximum(p, lo), hi)
-        return out
 
     def bounce(self, pushed: np.ndarray) -> None:
         """Reflects velocity targets that an obstacle pushed back.

@@ -294,6 +294,7 @@ def _object_problems(parts: SceneParts) -> list[Problem]:
     objects = [obj for _, obj in parts.objects]
     xy = np.array([obj.position for obj in objects], dtype=float).reshape(-1, 2)
     hits = _obstacle_hits(parts.obstacles, xy, np.array([obj.radius for obj in objects]))
+    region_ids = {rid for _, rid in parts.ids.get("regions", [])} | {r.id for _, r in parts.regions}
     for k, (i, obj) in enumerate(parts.objects):
         x, y = obj.position
         where = f"objects[{i}].position"
@@ -305,6 +306,14 @@ def _object_problems(parts: SceneParts) -> list[Problem]:
         if hit is not None:
             problems.append(
                 Problem(where, f"object {obj.id} at ({x:g}, {y:g}) is inside obstacle {hit}")
+            )
+        goal = obj.motion.goal_region if obj.motion is not None else None
+        if goal is not None and goal not in region_ids:
+            problems.append(
+                Problem(
+                    f"objects[{i}].motion.goal_region",
+                    f"target {obj.id} heads for region {goal}, but there is no region {goal}",
+                )
             )
         if arena is not None and obj.motion is not None and obj.motion.path is not None:
             for k, p in enumerate(obj.motion.path):

@@ -192,11 +192,30 @@ class Robot(StrictModel):
     color: str | None = None
 
 
+class FleeMotion(StrictModel):
+    """How a reactive target flees robots (``motion.flee``)."""
+
+    model_config = ConfigDict(extra="forbid", frozen=True)
+    radius: PositiveFloat = Field(
+        description="Robots whose centre is closer than this (metres) to the target's centre "
+        "scare it: it then moves straight away from them (each robot weighted by "
+        "1 - distance/radius, so the nearest count most) instead of following its path or "
+        "heading for its goal region."
+    )
+    speed: PositiveFloat = Field(
+        description="Speed (m/s) of a fleeing target; it never leaves the arena (it slides "
+        "along a wall it is pushed against) and is pushed out of obstacles like any object."
+    )
+
+
 class TargetMotion(StrictModel):
-    """How a target object moves: along ``path`` at ``speed``, or with a constant ``velocity``
-    bouncing off the arena walls. A path loops (``loop``: last point back to the first);
-    otherwise ``at_end`` says what happens at the last point: ``reverse`` ping-pongs between the
-    ends, ``stop`` halts there for good (velocity 0)."""
+    """How a target object moves: along ``path`` at ``speed``, with a constant ``velocity``
+    bouncing off the arena walls, or straight for ``goal_region`` at ``speed``. A path loops
+    (``loop``: last point back to the first); otherwise ``at_end`` says what happens at the last
+    point: ``reverse`` ping-pongs between the ends, ``stop`` halts there for good (velocity 0).
+    A path or goal-region target can also react to robots: it flees robots within
+    ``flee.radius`` and is caught (stops for good) by a robot within ``capture_radius``.
+    Targets without ``flee`` and ``capture_radius`` ignore robots."""
 
     path: list[Point] | None = None
     speed: PositiveFloat = 0.5
@@ -207,13 +226,39 @@ class TargetMotion(StrictModel):
         "ping-pong between the ends) or halt there for good ('stop').",
     )
     velocity: Point | None = None
+    goal_region: Id | None = Field(
+        default=None,
+        description="Instead of a path or velocity: the id of a region the target heads for in a "
+        "straight line at 'speed' (no path planning: obstacles only push it aside), aiming at "
+        "the region's centroid and waiting there once it arrives.",
+    )
+    flee: FleeMotion | None = Field(
+        default=None,
+        description="With a 'path' or 'goal_region': flee robots within 'flee.radius' at "
+        "'flee.speed'. When no robot is that close the target goes on: a goal-region target "
+        "heads for its region again; a path target walks back at 'speed' to the path point "
+        "where it broke off and continues from there.",
+    )
+    capture_radius: PositiveFloat | None = Field(
+        default=None,
+        description="With a 'path' or 'goal_region': a robot whose centre comes within this "
+        "distance (metres) of the target's centre catches it; a caught target stops for good "
+        "(velocity 0 from that tick on, whatever robots do next).",
+    )
 
     @model_validator(mode="after")
     def _one_mode(self) -> TargetMotion:
-        if (self.path is None) == (self.velocity is None):
-            raise ValueError("give exactly one of 'path' or 'velocity'")
+        modes = [self.path, self.velocity, self.goal_region]
+        if sum(m is not None for m in modes) != 1:
+            if self.goal_region is None:
+                raise ValueError("give exactly one of 'path' or 'velocity'")
+            raise ValueError("give exactly one of 'path', 'velocity' or 'goal_region'")
         if self.path is not None and len(self.path) < 2:
             raise ValueError("a path needs at least 2 points")
+        if self.velocity is not None and (self.flee is not None or self.capture_radius):
+            raise ValueError(
+                "'flee' and 'capture_radius' need a 'path' or 'goal_region', not a 'velocity'"
+            )
         if self.at_end == "stop":
             if self.path is None:
                 raise ValueError("'at_end: stop' needs a 'path'; a 'velocity' target never ends")
@@ -222,6 +267,14 @@ class TargetMotion(StrictModel):
                     "'at_end: stop' needs 'loop: false': a looping path has no end to stop at"
                 )
         return self
+
+    @property
+    def reactive(self) -> bool:
+        """True when the target reacts to robots or heads for a region (``flee``,
+        ``capture_radius`` or ``goal_region`` set)."""
+        return (
+            self.flee is not None or self.capture_radius is not None or self.goal_region is not None
+        )
 
 
 class WorldObject(StrictModel):
