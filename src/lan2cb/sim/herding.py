@@ -15,17 +15,27 @@ within r_s and ``eps`` a random unit vector. An unalarmed agent only steps away 
 r_a (at ``speed``) and, with probability ``1 - (1 - graze_probability) ** (dt / 0.1)`` per tick,
 takes a grazing step at ``graze_speed`` in a random direction; otherwise it stands still.
 
+Forbidden regions (``avoid_forbidden``, on by default): an agent closer than ``forbidden_radius``
+to a forbidden region adds ``rho_f R_f`` to H' (``repulsion_forbidden``; R_f the unit vector away
+from the region's nearest boundary point; an unalarmed agent steps at ``speed`` along
+rho_a R_a + rho_f R_f), and the part of its move that points into the region is dropped, so the
+flock slides around a pond rather than wading through; a move that would still end inside a
+forbidden region is cancelled. Agents farther than ``forbidden_radius`` from every forbidden region
+move exactly as without the option.
+
 Internally 2D vectors are complex numbers (x + iy): one numpy operation per vector operation.
 """
 
 from __future__ import annotations
 
 import math
+from collections.abc import Sequence
 
 import numpy as np
 from scipy.spatial import cKDTree
 
-from ..world.model import HerdingParams
+from ..world.model import HerdingParams, Region
+from .keep_out import KeepOut
 
 _EPS = 1e-12
 _MIN_D = 1e-3
@@ -86,15 +96,25 @@ class Herd:
         n_robots: Number of robots N (sizes the work buffers).
         dt: Time step in seconds.
         rng: Random generator; the only source of randomness of the flock.
+        forbidden: Forbidden regions the agents keep out of (``world.forbidden_regions``); ignored
+            when ``params.avoid_forbidden`` is off.
 
     Example:
         herd = Herd(world.herding, 50, len(world.robots), world.dt, np.random.default_rng(0))
     """
 
     def __init__(
-        self, params: HerdingParams, count: int, n_robots: int, dt: float, rng: np.random.Generator
+        self,
+        params: HerdingParams,
+        count: int,
+        n_robots: int,
+        dt: float,
+        rng: np.random.Generator,
+        forbidden: Sequence[Region] = (),
     ) -> None:
         self.params = params
+        self.keep_out = KeepOut(forbidden if params.avoid_forbidden else ())
+        """The forbidden regions the agents avoid (none when ``avoid_forbidden`` is off)."""
         self.dt = float(dt)
         self.rng = rng
         self._h = np.zeros(count, dtype=np.complex128)
@@ -196,6 +216,8 @@ class Herd:
         else:
             ra, centre = self._neighbours_tree(z, agents, who, n_who)
         step = p.speed * self.dt
+        near = self.keep_out.near(z, p.forbidden_radius) if self.keep_out else []
+        rf = self._away_from_forbidden(z, near) if near else None
         if centre is not None:
             h_new = np.exp((2j * math.pi) * rnd[0, who])
             h_new *= p.noise
@@ -203,18 +225,60 @@ class Herd:
             h_new += p.attraction * centre
             h_new += p.repulsion_agents * ra[who]
             h_new += p.repulsion_robots * rs[who]
+            if rf is not None:
+                h_new += p.repulsion_forbidden * rf[who]
             h_new = _unit(h_new)
         if n_who == m:
             self._h = h_new  # every agent moved along its new heading
             move = h_new * step
         else:
-            move = ra * step  # unalarmed agents only step away from close neighbours
+            calm = ra
+            if rf is not None:  # unalarmed agents near a forbidden region also step away from it
+                calm = ra.copy()
+                by_region = ~alarmed & (rf != 0)
+                calm[by_region] = _unit(
+                    p.repulsion_agents * ra[by_region] + p.repulsion_forbidden * rf[by_region]
+                )
+            move = calm * step  # unalarmed agents only step away from close neighbours
             if n_who:
                 move[who] = h_new * step
             graze = ~alarmed & (rnd[1] < self.graze_chance)
             if graze.any():
                 move[graze] += (p.graze_speed * self.dt) * np.exp(2j * math.pi * rnd[2, graze])
-            length = np.abs(move)
-            moved = length > 0.0
-            self._h = np.where(moved, move / np.where(moved, length, 1.0), self._h)
+            if rf is None:
+                self._set_heading(move)
+        if rf is not None:
+            move = self._keep_out(z, move, near)
+            self._set_heading(move)
         return (z + move).view(np.float64).reshape(m, 2)
+
+    def _set_heading(self, move: np.ndarray) -> None:
+        """Heading memory H: the direction of each agent's move, unchanged where it did not move."""
+        length = np.abs(move)
+        moved = length > 0.0
+        self._h = np.where(moved, move / np.where(moved, length, 1.0), self._h)
+
+    @staticmethod
+    def _away_from_forbidden(
+        z: np.ndarray, near: list[tuple[np.ndarray, np.ndarray]]
+    ) -> np.ndarray:
+        """R_f (M,) complex: unit vector away from the forbidden regions near each agent (else 0)."""
+        rf = np.zeros_like(z)
+        for idx, out in near:
+            np.add.at(rf, idx, out)
+        return _unit(rf)
+
+    def _keep_out(
+        self, z: np.ndarray, move: np.ndarray, near: list[tuple[np.ndarray, np.ndarray]]
+    ) -> np.ndarray:
+        """``move`` without its parts that point into a near forbidden region; moves that would
+        still end inside one (from outside) are cancelled."""
+        move = move.copy()
+        for idx, out in near:
+            inward = (move[idx] * np.conj(out)).real
+            into = inward < 0.0
+            if into.any():
+                move[idx[into]] -= inward[into] * out[into]
+        ends_in = self.keep_out.inside(z + move) & ~self.keep_out.inside(z)
+        move[ends_in] = 0.0
+        return move

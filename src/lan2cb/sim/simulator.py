@@ -119,7 +119,9 @@ class Simulator:
         target_rows = np.array([i for i, k in enumerate(kinds) if k == "target"], dtype=int)
         self._herd_rows = _index(herd_rows + n)
         self._herd = (
-            Herd(world.herding, len(herd_rows), n, self.dt, self._rng) if len(herd_rows) else None
+            Herd(world.herding, len(herd_rows), n, self.dt, self._rng, world.forbidden_regions)
+            if len(herd_rows)
+            else None
         )
         self._target_rows = _index(target_rows + n)
         self._targets = (

@@ -347,6 +347,23 @@ class HerdingParams(StrictModel):
     """p: probability, per 0.1 s, that an unalarmed agent takes a grazing step."""
     graze_speed: NonNegativeFloat = 0.1
     """Speed of a grazing step (m/s)."""
+    avoid_forbidden: bool = Field(
+        default=True,
+        description="Herdable objects keep out of forbidden regions: within 'forbidden_radius' of "
+        "one an agent is pushed away from it (weight 'repulsion_forbidden') and the part of its "
+        "move into the region is dropped, so a flock slides around a pond. false: they walk "
+        "into forbidden regions as into open ground.",
+    )
+    forbidden_radius: PositiveFloat = Field(
+        default=0.5,
+        description="With 'avoid_forbidden': distance (m) from a forbidden region's edge within "
+        "which an agent is repelled by it; farther agents move as without the option.",
+    )
+    repulsion_forbidden: NonNegativeFloat = Field(
+        default=3.0,
+        description="rho_f: weight of the unit vector away from the nearest forbidden region "
+        "(within 'forbidden_radius'), added to the heading like the other weights.",
+    )
 
 
 class World(StrictModel):
