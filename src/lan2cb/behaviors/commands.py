@@ -5,6 +5,12 @@ step keeps its progress along a path; a different one restarts it); the safety s
 stop any robot. A robot's ``command_done`` in the state tells when its command is complete. When a
 node finishes or its trigger fires, its robots stop: one whose go_to or path is complete settles on
 its final point, any other holds where it is, until another node drives it.
+
+Headings are radians, world frame, counter-clockwise from +x (north, +y, is pi/2). A unicycle
+whose go-to or path is complete stops: zero linear and angular speed, wherever within its
+tolerance it came to rest (it does not creep on towards the exact point). A holonomic robot keeps
+settling on the exact point, as it always has. :func:`turn_to`, or ``heading=`` on :func:`go_to`
+and :func:`follow_path`, turns a robot in place to face a heading and then stops it.
 """
 
 from __future__ import annotations
@@ -15,10 +21,16 @@ from typing import Annotated, Any, Literal
 
 from pydantic import BaseModel, ConfigDict, Field, TypeAdapter, model_validator
 
-__all__ = ["follow_path", "go_to", "go_to_each", "hold", "hold_each", "velocity"]
+__all__ = ["follow_path", "go_to", "go_to_each", "hold", "hold_each", "turn_to", "velocity"]
 
 _Finite = Annotated[float, Field(allow_inf_nan=False)]
 _Speed = Annotated[float, Field(gt=0, allow_inf_nan=False)]
+_Heading = Annotated[float, Field(ge=-1000.0, le=1000.0, allow_inf_nan=False)]
+_AngleTolerance = Annotated[float, Field(gt=0, le=math.pi, allow_inf_nan=False)]
+
+HEADING_TOLERANCE = 0.05
+"""Default heading tolerance of turn_to and of a go_to or follow_path ``heading``, radians (about
+3 degrees)."""
 
 
 class _Command(BaseModel):
@@ -53,6 +65,7 @@ class GoTo(_Command):
     y: _Finite
     speed: _Speed | None = None
     tolerance: Annotated[float, Field(gt=0, allow_inf_nan=False)] = 0.05
+    heading: _Heading | None = None
 
 
 class FollowPath(_Command):
@@ -63,6 +76,7 @@ class FollowPath(_Command):
     speed: _Speed | None = None
     loop: bool = False
     tolerance: Annotated[float, Field(gt=0, allow_inf_nan=False)] = 0.05
+    heading: _Heading | None = None
 
 
 class Velocity(_Command):
@@ -79,10 +93,18 @@ class Hold(_Command):
     type: Literal["hold"] = "hold"
 
 
-Command = Annotated[GoTo | FollowPath | Velocity | Hold, Field(discriminator="type")]
+class TurnTo(_Command):
+    """Turn in place to face ``heading`` (radians) within ``tolerance``, then stand still."""
+
+    type: Literal["turn_to"] = "turn_to"
+    heading: _Heading
+    tolerance: _AngleTolerance = HEADING_TOLERANCE
+
+
+Command = Annotated[GoTo | FollowPath | Velocity | Hold | TurnTo, Field(discriminator="type")]
 """Any command, tagged by its ``type`` field."""
 
-COMMAND_ADAPTER: TypeAdapter[GoTo | FollowPath | Velocity | Hold] = TypeAdapter(Command)
+COMMAND_ADAPTER: TypeAdapter[GoTo | FollowPath | Velocity | Hold | TurnTo] = TypeAdapter(Command)
 
 _Id = Annotated[int, Field(strict=True)]
 
@@ -129,25 +151,33 @@ LARGE_TEAM = 24
 """A team of more than this many robots is large (as for the world text's groups)."""
 
 
-def go_to(point: Sequence[float], speed: float | None = None, tolerance: float = 0.05) -> GoTo:
+def go_to(
+    point: Sequence[float],
+    speed: float | None = None,
+    tolerance: float = 0.05,
+    heading: float | None = None,
+) -> GoTo:
     """Command: drive in a straight line to ``point`` and stop there.
 
-    The controller slows down smoothly before the point. For a route around obstacles, use
-    ``lib.motion`` to plan waypoints and :func:`follow_path`.
+    The controller slows down smoothly before the point. A unicycle stops (no speed, no turning)
+    once within ``tolerance``. With ``heading``, the robot then turns in place to face it (as
+    :func:`turn_to`, within 0.05 rad) and stops; command_done waits for both. For a route around
+    obstacles, use ``lib.motion`` to plan waypoints and :func:`follow_path`.
 
     Args:
         point: destination (x, y), metres.
         speed: cruise speed, m/s (None = the robot's max speed; never above it).
         tolerance: the point counts as reached within this distance, metres.
+        heading: face this way on arrival, radians (0 = +x/east, pi/2 = +y/north); None = any.
 
     Returns:
         A GoTo command.
 
     Example:
-        return {rid: go_to(goal, speed=0.5) for rid, goal in zip(ids, goals)}
+        return {rid: go_to(goal, speed=0.5, heading=math.pi / 2) for rid, goal in zip(ids, goals)}
     """
     x, y = point
-    return GoTo(x=float(x), y=float(y), speed=speed, tolerance=tolerance)
+    return GoTo(x=float(x), y=float(y), speed=speed, tolerance=tolerance, heading=heading)
 
 
 def follow_path(
@@ -155,18 +185,22 @@ def follow_path(
     speed: float | None = None,
     loop: bool = False,
     tolerance: float = 0.05,
+    heading: float | None = None,
 ) -> FollowPath:
     """Command: drive through ``waypoints`` in order (straight segments), stopping at the last one.
 
     Each waypoint is (x, y), (x, y, max_speed) or a ``lib.motion`` Waypoint; its max_speed (m/s)
     limits the approach to it. Return the same command every step to keep progress; a different
-    command restarts from the first waypoint.
+    command restarts from the first waypoint. A unicycle stops (no speed, no turning) once within
+    ``tolerance`` of the last waypoint; with ``heading`` (not for a loop) it then turns in place
+    to face it, as :func:`go_to`.
 
     Args:
         waypoints: the points to pass, metres (at most 10,000).
         speed: cruise speed, m/s (None = the robot's max speed).
         loop: go back to the first waypoint after the last, forever.
         tolerance: a waypoint counts as reached within this distance, metres.
+        heading: face this way at the end, radians (0 = +x, pi/2 = +y); None = any.
 
     Returns:
         A FollowPath command.
@@ -180,6 +214,7 @@ def follow_path(
         speed=speed,
         loop=loop,
         tolerance=tolerance,
+        heading=heading,
     )
 
 
@@ -304,3 +339,25 @@ def hold() -> Hold:
         return {rid: hold() for rid in ids}
     """
     return Hold()
+
+
+def turn_to(heading: float, tolerance: float = HEADING_TOLERANCE) -> TurnTo:
+    """Command: turn in place to face ``heading``, then stand still (zero speed and turn rate).
+
+    A unicycle rotates on the spot at up to its max_turn_rate and stops once within
+    ``tolerance``; command_done is False while it turns, True after. A holonomic robot has no
+    body to turn: its heading is the direction of its last commanded motion, which turn_to sets at
+    once (one step, without moving it); on a fleet a holonomic robot's reported heading is its
+    measured yaw, which lan2cb does not turn (command_done is then True after one step).
+
+    Args:
+        heading: the direction to face, radians, world frame (0 = +x/east, pi/2 = +y/north).
+        tolerance: faced within this angle, radians (default 0.05, about 3 degrees).
+
+    Returns:
+        A TurnTo command.
+
+    Example:
+        return {rid: turn_to(math.pi / 2) for rid in ids}  # all face north
+    """
+    return TurnTo(heading=heading, tolerance=tolerance)

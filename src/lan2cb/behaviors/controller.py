@@ -14,6 +14,10 @@ running node drives it now (the *driver*), both as the executive's node tokens (
 node; -1: none). A robot that a running node drives counts as done only once that node has given it
 a command (:meth:`done_flags`): a hold left from before the node started, or one the executive
 imposed (a faulted unit, a node without an execute unit), is not the node's command.
+
+Parking (:mod:`.parking`): a unicycle whose go-to or path is complete gets zero velocity; a robot
+with a heading to face (a turn_to, or a go-to or path with ``heading``) turns in place once it has
+arrived, then gets zero. Holonomic robots without a heading behave exactly as before.
 """
 
 from __future__ import annotations
@@ -25,15 +29,25 @@ from dataclasses import dataclass
 import numpy as np
 
 from ..world.model import World
-from .commands import FollowPath, GoTo, GoToEach, Hold, HoldEach, Velocity
+from .commands import (
+    HEADING_TOLERANCE,
+    FollowPath,
+    GoTo,
+    GoToEach,
+    Hold,
+    HoldEach,
+    TurnTo,
+    Velocity,
+)
+from .parking import park
 
-AnyCommand = GoTo | FollowPath | Velocity | Hold
+AnyCommand = GoTo | FollowPath | Velocity | Hold | TurnTo
 TeamCommand = GoToEach | HoldEach
 
 BRAKING = 0.8
 """Fraction of the robot's acceleration limit used to plan stops."""
 
-HOLD, VELOCITY, GOTO, PATH = 0, 1, 2, 3
+HOLD, VELOCITY, GOTO, PATH, TURN = 0, 1, 2, 3, 4
 """Row modes: what kind of command a robot follows."""
 _HOLD = Hold()
 NO_NODE = -1
@@ -82,6 +96,12 @@ class Controller:
         self._paths: dict[int, _Track] = {}  # row -> track, PATH rows only
         self._teams: dict[int, tuple[TeamCommand, np.ndarray]] = {}
         self._team_goals: dict[int, tuple[GoToEach, np.ndarray]] = {}
+        self._uni = np.array([r.kind == "unicycle" for r in world.robots], dtype=bool)
+        self._headings = np.array([r.heading for r in world.robots], dtype=np.float64)
+        self._face = np.full(n, np.nan)  # heading to face (GOTO, PATH, TURN rows; NaN: none)
+        self._face_tol = np.zeros(n)
+        self._turned = np.zeros(n, dtype=bool)
+        self._parking = bool(self._uni.any())  # any unicycle, or a heading ever given
 
     # -- commands ----------------------------------------------------------------------------
     def set_command(self, robot_id: int, command: AnyCommand, issuer: int = NO_NODE) -> None:
@@ -135,6 +155,9 @@ class Controller:
         )
         old_speed = self._speed[rows]
         same &= np.isnan(old_speed) if team.speed is None else old_speed == speed
+        if self._parking:
+            same &= np.isnan(self._face[rows])
+            self._face[rows] = np.nan
         self._reached[rows] &= same
         self._mode[rows] = GOTO
         self._goal[rows] = goal
@@ -220,6 +243,13 @@ class Controller:
         self._commands[i] = command
         self._paths.pop(i, None)
         self._reached[i] = False
+        self._turned[i] = False
+        face = getattr(command, "heading", None)
+        self._face[i] = np.nan if face is None else face
+        if face is not None:
+            self._parking = True
+            turn = isinstance(command, TurnTo)
+            self._face_tol[i] = command.tolerance if turn else HEADING_TOLERANCE
         if isinstance(command, GoTo):
             self._mode[i] = GOTO
             self._goal[i] = (command.x, command.y)
@@ -234,6 +264,8 @@ class Controller:
         elif isinstance(command, Velocity):
             self._mode[i] = VELOCITY
             self._vel[i] = (command.vx, command.vy)
+        elif isinstance(command, TurnTo):
+            self._mode[i] = TURN
         else:
             self._mode[i] = HOLD
 
@@ -264,7 +296,9 @@ class Controller:
         """Per robot (world order): is its current command complete at ``positions`` (N, 2)?
 
         A go-to within its tolerance of the goal, a non-looping path on its last waypoint within
-        its tolerance, a hold: True. Still driving, a looping path, a velocity: False. A robot
+        its tolerance, a hold: True (with a heading to face: once also faced). A turn_to once
+        faced within its tolerance: True. Still driving or turning, a looping path, a velocity:
+        False. A robot
         that a node drives (:meth:`drive`) whose current command that node did not give is never
         done: its node has not commanded it yet.
         """
@@ -275,6 +309,10 @@ class Controller:
         if len(rows):
             dist = _distances(self._goal[rows] - pos[rows])
             done[rows] = self._reached[rows] | (dist <= self._tol[rows])
+            if self._parking:
+                done[rows] &= np.isnan(self._face[rows]) | self._turned[rows]
+        turn = mode == TURN
+        done[turn] = self._turned[turn]
         for i in self._paths:
             done[i] = self._path_done(i, pos[i])
         driver = self._driver
@@ -292,7 +330,10 @@ class Controller:
             return True
         if mode == GOTO:
             goal = (float(self._goal[i, 0]), float(self._goal[i, 1]))
-            return bool(self._reached[i]) or math.dist(position, goal) <= self._tol[i]
+            faced = math.isnan(self._face[i]) or bool(self._turned[i])
+            return faced and (bool(self._reached[i]) or math.dist(position, goal) <= self._tol[i])
+        if mode == TURN:
+            return bool(self._turned[i])
         if mode == PATH:
             return self._path_done(i, position)
         return False
@@ -304,14 +345,17 @@ class Controller:
         if cmd.loop:
             return False
         last = cmd.waypoints[-1]
-        return track.index == len(cmd.waypoints) - 1 and (
-            track.reached or math.dist(position, (last.x, last.y)) <= cmd.tolerance
+        return (
+            track.index == len(cmd.waypoints) - 1
+            and (track.reached or math.dist(position, (last.x, last.y)) <= cmd.tolerance)
+            and (cmd.heading is None or bool(self._turned[i]))
         )
 
     def stop(self, robot_id: int, positions: np.ndarray) -> None:
         """Stop ``robot_id`` (robots at ``positions`` (N, 2), world order): a robot whose go-to or
-        path is complete (within its tolerance) settles on its final point; any other robot holds
-        where it is."""
+        path is complete (within its tolerance) settles on its final point (a unicycle stays
+        still; one with a heading to face turns to it first), a turn_to goes on; any other robot
+        holds where it is."""
         self.stop_all([robot_id], positions)
 
     def stop_all(self, robot_ids: Iterable[int], positions: np.ndarray) -> None:
@@ -330,10 +374,16 @@ class Controller:
             track = self._paths[i]
             cmd = track.command
             assert isinstance(cmd, FollowPath)
-            if self._path_done(i, pos[i]):
-                last = cmd.waypoints[-1]
-                self._assign(i, GoTo(x=last.x, y=last.y, speed=cmd.speed, tolerance=cmd.tolerance))
+            last = cmd.waypoints[-1]
+            arrived = track.index == len(cmd.waypoints) - 1 and (
+                track.reached or math.dist(pos[i], (last.x, last.y)) <= cmd.tolerance
+            )
+            if not cmd.loop and arrived:
+                turned = bool(self._turned[i])
+                self._assign(i, GoTo(x=last.x, y=last.y, speed=cmd.speed, tolerance=cmd.tolerance,
+                                     heading=cmd.heading))  # fmt: skip
                 self._reached[i] = True
+                self._turned[i] = turned
             else:
                 self._hold_rows(np.array([i]))
         self._hold_rows(rows[mode == VELOCITY])
@@ -349,9 +399,12 @@ class Controller:
                 paths.pop(i, None)
 
     # -- velocities --------------------------------------------------------------------------
-    def velocities(self, positions: np.ndarray) -> np.ndarray:
-        """Desired velocities (N, 2), m/s, for robots at ``positions`` (N, 2) metres."""
+    def velocities(self, positions: np.ndarray, headings: np.ndarray | None = None) -> np.ndarray:
+        """Desired velocities (N, 2), m/s, for robots at ``positions`` (N, 2) metres with
+        ``headings`` (N,) radians (None: the last ones given; at first the world's)."""
         pos = np.asarray(positions, dtype=np.float64)
+        if headings is not None:
+            self._headings = np.asarray(headings, dtype=np.float64)
         out = np.zeros((len(self.robot_ids), 2))
         mode = self._mode
         rows = np.flatnonzero(mode == GOTO)
@@ -362,13 +415,31 @@ class Controller:
             out[vel] = self._vel[vel]
         for i, track in self._paths.items():
             out[i] = self._follow(i, track, track.command, pos[i])  # type: ignore[arg-type]
+        if self._parking:
+            turn = np.flatnonzero(mode == TURN)
+            if len(turn):
+                out[turn] = self._park(turn)
         return out
+
+    def _park(self, rows: np.ndarray) -> np.ndarray:
+        """Velocities (K, 2) of arrived or turning ``rows`` (:func:`.parking.park`)."""
+        vel, self._turned[rows] = park(
+            self._face[rows],
+            self._headings[rows],
+            self._face_tol[rows],
+            self._uni[rows],
+            self._turned[rows],
+        )
+        return vel
 
     def _go_to(self, rows: np.ndarray, pos: np.ndarray, out: np.ndarray) -> None:
         """Go-to velocities of ``rows`` into ``out``: :meth:`_approach` for each, vectorised."""
         delta = self._goal[rows] - pos[rows]
         d = _distances(delta)
         self._reached[rows] |= d <= self._tol[rows]
+        parked = None
+        if self._parking:
+            parked = rows[self._reached[rows] & (self._uni[rows] | ~np.isnan(self._face[rows]))]
         moving = d >= 1e-9
         if not moving.all():
             rows, delta, d = rows[moving], delta[moving], d[moving]
@@ -376,6 +447,8 @@ class Controller:
         v = np.minimum(np.minimum(self._cap[rows], brake), d / self.dt)
         out[rows, 0] = delta[:, 0] / d * v
         out[rows, 1] = delta[:, 1] / d * v
+        if parked is not None and len(parked):
+            out[parked] = self._park(parked)
 
     def _cap_of(self, i: int, speed: float | None) -> float:
         cap = float(self._max_speed[i])
@@ -401,6 +474,8 @@ class Controller:
             if track.index == len(wps) - 1 and not cmd.loop:
                 if d <= cmd.tolerance:
                     track.reached = True
+                if track.reached and (self._uni[i] or cmd.heading is not None):
+                    return self._park(np.array([i]))[0]
                 return self._approach(i, pos, goal, cap)
             if d > max(cmd.tolerance, cap * self.dt * 1.5):
                 return (goal - pos) / d * cap

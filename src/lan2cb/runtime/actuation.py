@@ -56,7 +56,7 @@ class Actuator:
     def step(self) -> None:
         """One simulator step with the shielded velocities."""
         positions = self.sim.robot_positions
-        desired = self.controller.velocities(positions)
+        desired = self.controller.velocities(positions, self.sim.robot_headings)
         result = self.shield.filter(positions, desired, self._previous)
         for item in result.interventions:
             self.counts[item.reason] += 1
