@@ -383,6 +383,10 @@ class StateView(_Frozen):
     def robot(self, robot_id: int) -> RobotView:
         """The RobotView with this id (KeyError if there is none).
 
+        Its ``heading`` (radians, world frame, 0 = +x, pi/2 = +y/north): a unicycle's body
+        orientation; for a holonomic robot the direction of its last commanded motion (turn_to sets
+        it; on a fleet, its measured yaw).
+
         Example:
             p = state.robot(0).position
         """
