@@ -133,3 +133,22 @@ def test_c12_oracle_fails_the_reference_plan_when_sheep_ignore_the_pond(tmp_path
 def test_c12_reference_plan_succeeds_with_the_option_written_out(tmp_path: Path) -> None:
     verdict = c12_run(tmp_path, avoid=True)
     assert verdict.success, verdict.reason
+
+
+def test_world_text_says_when_herdable_objects_ignore_forbidden_regions() -> None:
+    from lan2cb.prompts.world import describe_world
+
+    default = describe_world(pond_world(None, POND_SHAPES["circle"]))
+    assert "avoid_forbidden" not in default  # the default is in the knowledge base, not the text
+    off = describe_world(pond_world(False, POND_SHAPES["circle"]))
+    assert "herdable objects do not avoid FORBIDDEN regions" in off
+    data: dict[str, Any] = {
+        "arena": {"xmin": 0, "xmax": 10, "ymin": 0, "ymax": 10},
+        "herding": {"forbidden_radius": 1.2},
+        "robots": [{"id": 0, "position": [1.0, 1.0]}],
+        "objects": [{"id": 0, "kind": "herdable", "position": [3.0, 3.0]}],
+        "regions": [{"id": 0, "forbidden": True, **POND_SHAPES["circle"]}],
+    }
+    assert "within 1.2 m of them" in describe_world(world_from_data(data))
+    data["objects"] = []
+    assert "herdable" not in describe_world(world_from_data(data))

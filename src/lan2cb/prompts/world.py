@@ -11,7 +11,7 @@ from typing import Any
 
 from ..behaviors.knowledge import render_compact
 from ..idranges import format_ids
-from ..world.model import Shaped, TargetMotion, World
+from ..world.model import HerdingParams, Shaped, TargetMotion, World
 from .layout import LIST_MAX, describe_layout
 
 Member = tuple[int, tuple[float, float]]
@@ -93,9 +93,32 @@ def describe_world(world: World) -> str:
         tag = " FORBIDDEN" if r.forbidden else ""
         name = f" '{r.name}'" if r.name else ""
         lines.append(f"region {r.id}{name}{tag}: {_shape(r)}")
+    herding = _herding(world)
+    if herding:
+        lines.append(herding)
     for o in world.obstacles:
         lines.append(f"obstacle {o.id}: {_shape(o)}")
     return "\n".join(lines)
+
+
+def _herding(world: World) -> str:
+    """How herdable objects treat forbidden regions, when the world changes the default ("" when
+    it does not: by default they turn away within 0.5 m, as the knowledge base says)."""
+    h = world.herding
+    defaults = HerdingParams()
+    if not world.forbidden_regions or not any(o.kind == "herdable" for o in world.objects):
+        return ""
+    if not h.avoid_forbidden:
+        return (
+            "herdable objects do not avoid FORBIDDEN regions (herding avoid_forbidden false): "
+            "they walk into them as into open ground; herd the flock around them"
+        )
+    if h.forbidden_radius != defaults.forbidden_radius:
+        return (
+            "herdable objects turn away from FORBIDDEN regions within "
+            f"{_num(h.forbidden_radius)} m of them (herding forbidden_radius)"
+        )
+    return ""
 
 
 def _items(members: list[Member]) -> str:
