@@ -24,7 +24,9 @@ class RobotView(NamedTuple):
         kind: "holonomic" or "unicycle".
         position: (x, y), metres.
         velocity: (vx, vy), m/s.
-        heading: orientation, radians (0 = +x).
+        heading: radians, world frame, counter-clockwise from +x (north = pi/2): a unicycle's
+            orientation; a holonomic robot's direction of its last commanded motion (set at
+            once by ``turn_to``; on a fleet, the measured yaw).
         radius: body radius, metres.
         max_speed: speed limit, m/s.
         max_accel: acceleration limit, m/s^2.
@@ -35,7 +37,9 @@ class RobotView(NamedTuple):
         start: (x, y) where the robot stood when the run started, metres.
         command_done: True when the robot's current command is complete: a go_to reached
             within its tolerance, a follow_path at its last waypoint within its tolerance, a
-            hold; False while it is still driving, for a looping path and for velocity. The
+            hold, a turn_to facing its heading; with ``heading=`` on a go_to or follow_path,
+            only once the robot also faces that heading within its tolerance; False while it is
+            still driving or turning, for a looping path and for velocity. The
             current command is the one its execute returned at the previous control step. A
             robot of a running node counts only a command of that node: False until the node's
             execute has given it one (a hold left from an earlier node does not count).
