@@ -358,7 +358,10 @@ def herd(
     ``interaction_radius * sqrt(N) + standoff`` from its centre; otherwise each robot takes the *collect*
     position behind one of the strays farthest from the flock (the farthest first; extra robots drive).
     Call it every control step with fresh positions and steer each robot to its goal (index i is the goal
-    of ``robot_positions[i]``). Pass only the objects still outside the target region.
+    of ``robot_positions[i]``). Pass only the objects still outside the target region. Herdable
+    objects keep out of forbidden regions on their own (world ``herding.avoid_forbidden``, default
+    on): within 0.5 m of one they turn away and slide around it; a flock driven dead-centre at one
+    stops in front of it, so herd via a point beside it first.
 
     Args:
         robot_positions: current positions of the herding robots, (x, y) in metres.
