@@ -7,6 +7,7 @@ import contextlib
 import fcntl
 import os
 import pty
+import select
 import signal
 import subprocess
 import sys
@@ -119,12 +120,30 @@ def test_a_signal_is_forwarded_and_the_loops_stop(signum: int) -> None:
     assert gone(pids)
 
 
+def _seen(fd: int, marker: str, timeout_s: float) -> bool:
+    """True once ``marker`` is read from ``fd`` within ``timeout_s`` seconds."""
+    text, end = "", time.monotonic() + timeout_s
+    while marker not in text:
+        left = end - time.monotonic()
+        if left <= 0 or not select.select([fd], [], [], left)[0]:
+            return False
+        try:
+            chunk = os.read(fd, 4096)
+        except OSError:  # the terminal closed: everyone exited
+            return False
+        if not chunk:
+            return False
+        text += chunk.decode(errors="replace")
+    return True
+
+
 def test_ctrl_c_from_a_terminal_reaches_the_command_once() -> None:
     """Ctrl-C typed at a terminal (a pseudo-terminal here) goes to the foreground process group:
     the command gets it once (a second SIGINT would make it exit 5), the script does not forward
     it again, and the loops, in sessions of their own, are stopped by the script."""
     code = LIST_LOOPS.replace("print(", "print('LOOP' + 'S:', ") + (
         "try:\n    time.sleep(120)\nexcept KeyboardInterrupt:\n"
+        "    print('GOT' + '-SIGINT', flush=True)\n"
         "    try:\n        time.sleep(2)\n    except KeyboardInterrupt:\n        raise SystemExit(5)\n"
         "    raise SystemExit(7)\n"
     )
@@ -142,13 +161,11 @@ def test_ctrl_c_from_a_terminal_reaches_the_command_once() -> None:
         pids = loop_pids(text.split("LOOPS:", 1)[1].splitlines()[0])
         assert len(pids) == LOOPS, text
         os.write(master, b"\x03")
-        try:
-            code = proc.wait(timeout=30)
-        except subprocess.TimeoutExpired:
+        if not _seen(master, "GOT-SIGINT", 60):
             # the terminal dropped the first Ctrl-C (seen once on a loaded CI machine): the
-            # command, which ends 2 s after a SIGINT, never got it, so a second one is its first
+            # command never got it, so a second one is its first
             os.write(master, b"\x03")
-            code = proc.wait(timeout=90)
+        code = proc.wait(timeout=180)  # (a loaded machine: the script then stops its loops)
         assert code == 7
     finally:
         if proc.poll() is None:
