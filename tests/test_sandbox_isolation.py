@@ -204,6 +204,7 @@ WALKER_BODY = textwrap.dedent(
             "commands.go_to_each": ([0, 1], [(3.0, 3.0), (4.0, 3.0)], 0.5),
             "commands.hold": (),
             "commands.hold_each": ([0, 1],),
+            "commands.turn_to": (1.57,),
             "commands.velocity": (0.1, 0.2),
             "planner.path": ((1.0, 2.5), (7.0, 3.2)),
             "planner.path_through": ((1.0, 1.0), [(3.0, 2.5), (8.0, 4.0)]),
