@@ -8,7 +8,7 @@ import math
 
 import numpy as np
 
-from lan2cb.bench.oracle import Run, Verdict
+from lan2cb.bench.oracle import Run, Verdict, missing_parts
 
 N = 500
 RADIUS = 40.0
@@ -22,11 +22,8 @@ REGIONS = (0,)
 
 def _foreign(run: Run) -> str:
     """What this mission's world has that the run's world lacks ("" when nothing)."""
-    robots = {r.id for r in run.world.robots}
-    regions = {r.id for r in run.world.regions}
-    missing = [f"robot {i}" for i in ROBOTS if i not in robots]
-    missing += [f"region {i}" for i in REGIONS if i not in regions]
-    if len(robots) != N:
+    missing = missing_parts(run, ROBOTS, REGIONS)
+    if len(run.world.robots) != N:
         missing.insert(0, f"exactly {N} robots")
     return ", ".join(missing[:3])
 

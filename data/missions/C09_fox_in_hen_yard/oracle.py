@@ -5,7 +5,7 @@ in the kennel (region 2). Reads only the recorded trajectory."""
 
 import numpy as np
 
-from lan2cb.bench.oracle import Run, Verdict
+from lan2cb.bench.oracle import Run, Verdict, missing_parts
 
 NEAR = 1.0 + 0.1
 SPELL = 10.0 - 0.5
@@ -18,14 +18,7 @@ OBJECTS = {0: "target"}
 
 def _foreign(run: Run) -> str:
     """What this mission's world has that the run's world lacks ("" when nothing)."""
-    world = run.world
-    robots = {r.id for r in world.robots}
-    regions = {r.id for r in world.regions}
-    kinds = {o.id: o.kind for o in world.objects}
-    missing = [f"robot {i}" for i in ROBOTS if i not in robots]
-    missing += [f"region {i}" for i in REGIONS if i not in regions]
-    missing += [f"{k} object {i}" for i, k in OBJECTS.items() if kinds.get(i) != k]
-    return ", ".join(missing[:3])
+    return ", ".join(missing_parts(run, ROBOTS, REGIONS, OBJECTS)[:3])
 
 
 def _travelled(path: np.ndarray) -> float:

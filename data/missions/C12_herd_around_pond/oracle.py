@@ -4,7 +4,7 @@ Reads only the recorded trajectory."""
 
 import numpy as np
 
-from lan2cb.bench.oracle import Run, Verdict
+from lan2cb.bench.oracle import Run, Verdict, missing_parts
 
 ROBOTS = range(3)
 REGIONS = (0, 1)
@@ -13,15 +13,11 @@ OBJECTS = {i: "herdable" for i in range(10)}
 
 def _foreign(run: Run) -> str:
     """What this mission's world has that the run's world lacks ("" when nothing)."""
-    world = run.world
-    robots = {r.id for r in world.robots}
-    regions = {r.id: r for r in world.regions}
-    kinds = {o.id: o.kind for o in world.objects}
-    missing = [f"robot {i}" for i in ROBOTS if i not in robots]
-    missing += [f"region {i}" for i in REGIONS if i not in regions]
+    regions = {r.id: r for r in run.world.regions}
+    missing = missing_parts(run, ROBOTS, REGIONS)
     if 1 in regions and not regions[1].forbidden:
         missing.append("forbidden region 1")
-    missing += [f"{k} object {i}" for i, k in OBJECTS.items() if kinds.get(i) != k]
+    missing += missing_parts(run, objects=OBJECTS)
     return ", ".join(missing[:3])
 
 

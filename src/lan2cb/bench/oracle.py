@@ -9,7 +9,7 @@ from __future__ import annotations
 
 import importlib.util
 import math
-from collections.abc import Callable
+from collections.abc import Callable, Iterable, Mapping
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
@@ -95,6 +95,29 @@ def within(
 ) -> bool:
     """True if two points are at most ``tol`` metres apart."""
     return math.dist((float(p[0]), float(p[1])), (float(q[0]), float(q[1]))) <= tol
+
+
+def missing_parts(
+    run: Run,
+    robots: Iterable[int] = (),
+    regions: Iterable[int] = (),
+    objects: Mapping[int, str] | None = None,
+) -> list[str]:
+    """What a mission's world has that the run's world lacks, so an oracle can refuse a run of
+    another world: ``"robot i"``, ``"region i"``, ``"<kind> object i"`` (an object missing or of
+    another kind), in that order (empty when nothing is missing).
+
+    Example:
+        missing = missing_parts(run, range(3), (1,), {0: "target"})
+    """
+    world = run.world
+    have_robots = {r.id for r in world.robots}
+    have_regions = {r.id for r in world.regions}
+    kinds = {o.id: o.kind for o in world.objects}
+    missing = [f"robot {i}" for i in robots if i not in have_robots]
+    missing += [f"region {i}" for i in regions if i not in have_regions]
+    missing += [f"{k} object {i}" for i, k in (objects or {}).items() if kinds.get(i) != k]
+    return missing
 
 
 def load_run(run_dir: str | Path) -> Run:
