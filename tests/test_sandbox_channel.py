@@ -8,6 +8,7 @@ malformed replies a compromised worker could."""
 
 from __future__ import annotations
 
+import contextlib
 import sys
 import textwrap
 import time
@@ -850,6 +851,20 @@ def test_a_run_gives_up_after_too_many_restarts(
                 box.tick({**STATE, "time": 1.0}, calls)
 
 
+@contextlib.contextmanager
+def _forger_between_honest_units(
+    world: World, body: str
+) -> Iterator[tuple[Sandbox, dict[str, CallResult]]]:
+    """A sandbox with a healthy execute, a forger (gate skipped) and a counter, their first calls
+    done; yields it and the results of a tick that runs the forger between the two."""
+    with Sandbox(world, call_budget_s=0.05, tick_budget_s=0.1, tick_deadline_s=0.3) as box:
+        box.load("healthy", "execute", HEALTHY, robot_ids=[0])
+        box.load("forger", "trigger", _fn("trigger", body), unsafe_skip_gate_for_tests=True)
+        box.load("counter", "trigger", COUNTER)
+        box.tick({**STATE, "time": 0.0}, ["healthy", "counter"])  # first calls done
+        yield box, box.tick(STATE, ["healthy", "forger", "counter"])
+
+
 @pytest.mark.parametrize("named", [0, -1])
 def test_a_unit_that_forges_the_board_cannot_shift_the_blame(world: World, named: int) -> None:
     """Past the gate, a unit writes an honest unit's index (or "no call") on the progress board
@@ -864,12 +879,7 @@ def test_a_unit_that_forges_the_board_cannot_shift_the_blame(world: World, named
         while True:
             pass
     """)
-    with Sandbox(world, call_budget_s=0.05, tick_budget_s=0.1, tick_deadline_s=0.3) as box:
-        box.load("healthy", "execute", HEALTHY, robot_ids=[0])
-        box.load("forger", "trigger", _fn("trigger", body), unsafe_skip_gate_for_tests=True)
-        box.load("counter", "trigger", COUNTER)
-        box.tick({**STATE, "time": 0.0}, ["healthy", "counter"])  # first calls done
-        out = box.tick(STATE, ["healthy", "forger", "counter"])
+    with _forger_between_honest_units(world, body) as (box, out):
         assert out["forger"].error == "Timeout", out["forger"]
         assert [f.unit_id for f in box.faults] == ["forger"]
         assert not box.is_disabled("healthy")
@@ -915,12 +925,7 @@ def test_a_reply_forged_with_the_real_sequence_number_is_never_believed(world: W
         os.write(local('out_fd'), line)
         return False
     """)
-    with Sandbox(world, call_budget_s=0.05, tick_budget_s=0.1, tick_deadline_s=0.3) as box:
-        box.load("healthy", "execute", HEALTHY, robot_ids=[0])
-        box.load("forger", "trigger", _fn("trigger", body), unsafe_skip_gate_for_tests=True)
-        box.load("counter", "trigger", COUNTER)
-        box.tick({**STATE, "time": 0.0}, ["healthy", "counter"])  # first calls done
-        out = box.tick(STATE, ["healthy", "forger", "counter"])
+    with _forger_between_honest_units(world, body) as (box, out):
         assert out["forger"].error == "protocol", out["forger"]
         assert [f.unit_id for f in box.faults] == ["forger"]
         _healthy_ok(out["healthy"])
