@@ -234,7 +234,6 @@ class WorkerProcess:
         self.writable = select.poll()
         self.writable.register(self.in_fd, select.POLLOUT | select.POLLHUP | select.POLLERR)
         self.buffer = bytearray()
-        self.seq = 0  # the sequence number of the last message answered
         self.abort: Callable[[], bool] | None = None
         """While set and true, a request in progress kills the worker (reason "interrupted")."""
         self.started = self.started_cpu = 0.0
@@ -329,7 +328,6 @@ class WorkerProcess:
         if type(reply) is not dict or reply.pop("seq", None) != seq:
             raise self.fault("a line that is not the reply to this message (its sequence "
                              "number is missing or another)")  # fmt: skip
-        self.seq = seq
         return reply
 
     def _nonce(self) -> int:
