@@ -141,11 +141,16 @@ def test_ctrl_c_from_a_terminal_reaches_the_command_once() -> None:
     """Ctrl-C typed at a terminal (a pseudo-terminal here) goes to the foreground process group:
     the command gets it once (a second SIGINT would make it exit 5), the script does not forward
     it again, and the loops, in sessions of their own, are stopped by the script."""
-    code = LIST_LOOPS.replace("print(", "print('LOOP' + 'S:', ") + (
-        "try:\n    time.sleep(120)\nexcept KeyboardInterrupt:\n"
-        "    print('GOT' + '-SIGINT', flush=True)\n"
-        "    try:\n        time.sleep(2)\n    except KeyboardInterrupt:\n        raise SystemExit(5)\n"
-        "    raise SystemExit(7)\n"
+    # The command blocks SIGINT from its first line on and takes each one with sigtimedwait, so
+    # none is lost to a race: a Ctrl-C typed as soon as the loops are listed may come before a
+    # ``try`` around a sleep is entered (an uncaught KeyboardInterrupt, exit 130, seen on a loaded
+    # CI machine).
+    code = (
+        "import signal\nsignal.pthread_sigmask(signal.SIG_BLOCK, {signal.SIGINT})\n"
+        + LIST_LOOPS.replace("print(", "print('LOOP' + 'S:', ")
+        + "if signal.sigtimedwait({signal.SIGINT}, 120) is None:\n    raise SystemExit(9)\n"
+        "print('GOT' + '-SIGINT', flush=True)\n"
+        "raise SystemExit(5 if signal.sigtimedwait({signal.SIGINT}, 2) else 7)\n"
     )
     master, slave = pty.openpty()
     proc = subprocess.Popen(
