@@ -120,6 +120,7 @@ class GoToEach(_Command):
     coordinates: tuple[_Finite, ...]
     speed: _Speed | None = None
     tolerance: Annotated[float, Field(gt=0, allow_inf_nan=False)] = 0.05
+    together: bool = False
 
     @model_validator(mode="after")
     def _pairs(self) -> GoToEach:
@@ -242,6 +243,7 @@ def go_to_each(
     points: Sequence[Sequence[float]],
     speed: float | None = None,
     tolerance: float = 0.05,
+    together: bool = False,
 ) -> GoToEach:
     """Team command: robot ``ids[i]`` drives in a straight line to ``points[i]`` and stops there.
 
@@ -253,12 +255,18 @@ def go_to_each(
         points: one (x, y) per robot, in the order of ``ids``.
         speed: m/s for all (None = each robot's max).
         tolerance: reached within this distance.
+        together: True = all robots arrive at the same moment (each slowed in proportion to its
+            remaining distance; the slowest sets the pace). With goals assigned by
+            lib.allocation.capt this is CAPT: robots that start and end at least D apart stay
+            about D/sqrt(2) apart on the way, so tight rings and blocks (0.5-1 m spacing) fill
+            without jams. Without it, early robots park in the way of later ones.
 
     Returns:
         A GoToEach team command.
 
     Example:
         return go_to_each(state.node(3).robot_ids, goals, speed=0.5)
+        return go_to_each(ids, [goals[k] for k in lib.allocation.capt(starts, goals, 0.5).goal_index], together=True)
     """
     name = "go_to_each"
     team = _team_ids(name, ids)
@@ -288,6 +296,7 @@ def go_to_each(
         coordinates=tuple(flat),
         speed=None if speed is None else float(speed),
         tolerance=float(tolerance),
+        together=_check_flag(name, "together", together),
     )
 
 
@@ -304,6 +313,12 @@ def hold_each(ids: Sequence[int]) -> HoldEach:
         return [go_to_each(movers, goals), hold_each(waiting)]
     """
     return HoldEach.model_construct(ids=_team_ids("hold_each", ids))
+
+
+def _check_flag(name: str, arg: str, value: Any) -> bool:
+    if not isinstance(value, bool):
+        raise ValueError(f"{name}: {arg} must be True or False, got {value!r:.40}")
+    return value
 
 
 def _check_positive(name: str, arg: str, value: Any, optional: bool = False) -> None:

@@ -40,6 +40,7 @@ from .commands import (
     Velocity,
 )
 from .parking import park
+from .together import in_step
 
 AnyCommand = GoTo | FollowPath | Velocity | Hold | TurnTo
 TeamCommand = GoToEach | HoldEach
@@ -51,6 +52,8 @@ HOLD, VELOCITY, GOTO, PATH, TURN = 0, 1, 2, 3, 4
 """Row modes: what kind of command a robot follows."""
 _HOLD = Hold()
 NO_NODE = -1
+NO_TEAM = -1
+"""The team label of a row that arrives on its own (see :mod:`.together`)."""
 """The issuer or driver of a robot that no node commands or drives."""
 _TEAM_CACHE = 8
 """Team commands whose robot rows are kept (the same command returned every step is looked up
@@ -89,6 +92,8 @@ class Controller:
         self._tol = np.full(n, 0.05)
         self._reached = np.zeros(n, dtype=bool)
         self._vel = np.zeros((n, 2))
+        self._team = np.full(n, NO_TEAM, dtype=np.int64)  # GOTO rows arriving together: a label
+        self._next_team = 0
         self._issuer = np.full(n, NO_NODE, dtype=np.int64)  # node token of the current command
         self._driver = np.full(n, NO_NODE, dtype=np.int64)  # node token of the running node
         self._commands: list[AnyCommand | None] = [_HOLD] * n
@@ -119,7 +124,7 @@ class Controller:
         current = self._commands[i]
         if current is command:
             return
-        if current is None:
+        if current is None and self._team[i] == NO_TEAM:
             current = self._rebuilt(i)
         if current == command:
             return
@@ -155,6 +160,12 @@ class Controller:
         )
         old_speed = self._speed[rows]
         same &= np.isnan(old_speed) if team.speed is None else old_speed == speed
+        same &= (self._team[rows] != NO_TEAM) == team.together
+        if team.together:
+            self._team[rows] = self._next_team
+            self._next_team += 1
+        else:
+            self._team[rows] = NO_TEAM
         if self._parking:
             same &= np.isnan(self._face[rows])
             self._face[rows] = np.nan
@@ -241,6 +252,7 @@ class Controller:
 
     def _assign(self, i: int, command: AnyCommand) -> None:
         self._commands[i] = command
+        self._team[i] = NO_TEAM
         self._paths.pop(i, None)
         self._reached[i] = False
         self._turned[i] = False
@@ -319,6 +331,22 @@ class Controller:
         done &= (driver == NO_NODE) | (self._issuer == driver)
         return done.tolist()
 
+    def targets(self) -> tuple[np.ndarray, np.ndarray]:
+        """Where each robot (world order) is driving now: (N, 2) points, metres (NaN rows: no
+        point, as for a hold, a velocity or a turn in place), and (N,) tolerances, metres. A
+        go-to's goal; a path's waypoint being approached (its last one once there)."""
+        point = np.full((len(self.robot_ids), 2), np.nan)
+        tol = self._tol.copy()
+        rows = np.flatnonzero(self._mode == GOTO)
+        point[rows] = self._goal[rows]
+        for i, track in self._paths.items():
+            cmd = track.command
+            assert isinstance(cmd, FollowPath)
+            wp = cmd.waypoints[track.index]
+            point[i] = (wp.x, wp.y)
+            tol[i] = cmd.tolerance
+        return point, tol
+
     def is_done(self, robot_id: int, position: Sequence[float]) -> bool:
         """Is ``robot_id``'s current command complete with the robot at ``position``? (As in
         :meth:`done_flags`: never while its driving node has not commanded it.)"""
@@ -392,6 +420,7 @@ class Controller:
         """Rows now hold (a row that held already is unchanged: its ``reached`` is False)."""
         self._mode[rows] = HOLD
         self._reached[rows] = False
+        self._team[rows] = NO_TEAM
         paths = self._paths
         for i in rows.tolist():
             self._commands[i] = _HOLD
@@ -445,6 +474,10 @@ class Controller:
             rows, delta, d = rows[moving], delta[moving], d[moving]
         brake = np.sqrt(2 * BRAKING * self._max_accel[rows] * d)
         v = np.minimum(np.minimum(self._cap[rows], brake), d / self.dt)
+        team = self._team[rows]
+        together = team != NO_TEAM
+        if together.any():
+            v[together] = in_step(d[together], v[together], team[together])
         out[rows, 0] = delta[:, 0] / d * v
         out[rows, 1] = delta[:, 1] / d * v
         if parked is not None and len(parked):

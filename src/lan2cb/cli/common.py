@@ -220,13 +220,17 @@ def _rejections(llm: dict) -> str:
 def live_lines(console: Console) -> Callable[[dict[str, Any]], None]:
     """The session observer of ``lan2cb run``: one console line as it happens for every rejected
     code unit or reply (``node 2 execute rejected: ...; asking the model to repair (1 of 2)``)
-    and every node a unit fault failed."""
+    and every node a unit fault failed, and the robots found stuck (``4 robots stuck (no progress
+    for 5 s): robot 12 at (3.10, 4.00), 2.10 m short of (5.20, 4.00) for 5.0 s, blocked by
+    robots 7, 8; ...``)."""
     from ..planner.dialogue import rejection_line
 
     def show(event: dict[str, Any]) -> None:
         kind = event.get("event")
         if kind == "rejected":
             _say(console, rejection_line(event))
+        elif kind == "stuck":
+            _say(console, f"at {float(event.get('t', 0.0)):.2f} s: {event.get('message', '')}")
         elif kind == "node_failed":
             reason = " ".join(str(event.get("reason", "")).split())
             if len(reason) > 300:

@@ -12,7 +12,7 @@ from typing import Any
 import numpy as np
 
 from ..behaviors.controller import Controller
-from ..behaviors.shield import Shield
+from ..behaviors.shield import Intervention, Shield
 from .plant import Plant
 
 SAFETY_REASONS = ("arena", "obstacle", "forbidden", "separation")
@@ -51,6 +51,8 @@ class Actuator:
         self._log = log
         self._window: Counter[str] = Counter()
         self._previous = np.zeros((len(sim.world.robots), 2))
+        self.last: list[Intervention] = []
+        """The shield's interventions of the last step."""
         self._flush_every = max(1, round(1.0 / sim.world.dt))
 
     def step(self) -> None:
@@ -64,6 +66,7 @@ class Actuator:
                 self._window[f"{item.robot_id}:{item.reason}"] += 1
         self.sim.step(result.velocities)
         self._previous = result.velocities
+        self.last = result.interventions
         if self._drain is not None and self._on_fault is not None:
             for fault in self._drain():
                 self._on_fault(*fault)

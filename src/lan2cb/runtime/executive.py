@@ -65,6 +65,7 @@ from .session import SessionLog
 from .snapshot import NodeClock, dynamic_state, expand_state
 from .sources import PlanUnits, Replanner, UnitSource
 from .stopping import StopRequest
+from .stuck import StuckWatch, stuck_message
 
 __all__ = ["DEFAULT_MAX_WALL_S", "Executive", "PlanUnits", "Replanner", "RunOutcome", "UnitSource",
            "timeline_frame"]  # fmt: skip
@@ -141,6 +142,7 @@ class Executive:
         self.sim: Plant = plant if plant is not None else Simulator(self.world, seed=seed)
         self.controller = Controller(self.world)
         self.actuator = Actuator(self.sim, self.controller, self._event, self._plant_fault)
+        self.stuck = StuckWatch(self.world)
         self._own_sandbox = sandbox is None
         self.sandbox = sandbox or Sandbox(self.world)
         self.tree = validate_tree(plan.tree, self.world)
@@ -258,7 +260,10 @@ class Executive:
         """The dynamic state code units see now (robots, objects, coverage, tree nodes); with
         ``compact`` its robots and objects are flat columns (what each tick sends the sandbox,
         :func:`.snapshot.dynamic_state`)."""
-        return dynamic_state(self.sim, self.controller, self._node_rows, compact=compact)
+        return dynamic_state(
+            self.sim, self.controller, self._node_rows, compact=compact,
+            blocked=self.stuck.blocked_ids(),
+        )  # fmt: skip
 
     def _tree_changed(self, why: str) -> None:
         self._observe_tree()
@@ -468,7 +473,20 @@ class Executive:
             self._event("mission_finished")
             return "mission_finished"
         self.actuator.step()
+        self._watch_progress()
         return None
+
+    def _watch_progress(self) -> None:
+        """Report the robots found stuck at this step (once each, :mod:`.stuck`)."""
+        found = self.stuck.update(
+            self.sim.time, self.sim.robot_positions, *self.controller.targets(), self.actuator.last
+        )
+        if found:
+            self._event(
+                "stuck",
+                robots=[r.as_dict() for r in found],
+                message=stuck_message(found, self.stuck.after_s),
+            )
 
     def _run_units(self, state: dict[str, Any], calls: list[str]) -> dict[str, CallResult]:
         """This step's calls in the sandbox; calls the sandbox did not run (the step was cut

@@ -54,6 +54,7 @@ def dynamic_state(
     nodes: list[list[Any]] | None = None,
     *,
     compact: bool = False,
+    blocked: list[int] | None = None,
 ) -> dict[str, Any]:
     """Time, robot and object positions/velocities, region coverage and, during a run, whether
     each robot's command is done and the tree's nodes, as plain JSON-able data.
@@ -63,7 +64,8 @@ def dynamic_state(
     ``compact`` they are columns (``{"id": [...], "position": [x0, y0, x1, y1, ...],
     "velocity": [...], "heading": [...], "done": [...]}``, objects without heading and done):
     a few flat lists whatever the team's size, which the executive sends to the sandbox each tick
-    (:func:`expand_state` gives the per-robot form of the same values).
+    (:func:`expand_state` gives the per-robot form of the same values). ``blocked``: the ids of
+    the robots reported stuck (:mod:`.stuck`), the state's ``"blocked"`` list in both forms.
     """
     rpos = sim.robot_positions
     done = controller.done_flags(rpos) if controller is not None else [True] * len(rpos)
@@ -87,6 +89,7 @@ def dynamic_state(
             },
             "coverage": coverage,
             "nodes": nodes or [],
+            "blocked": blocked or [],
         }
     pos = rpos.tolist()
     vel = sim.robot_velocities.tolist()
@@ -105,6 +108,7 @@ def dynamic_state(
         ],
         "coverage": coverage,
         "nodes": nodes or [],
+        "blocked": blocked or [],
     }
 
 

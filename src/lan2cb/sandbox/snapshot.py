@@ -249,8 +249,8 @@ class StateView(_Frozen):
         far = [r.id for r in state.robots if state.region(0).distance(r.position) > 1.0]
     """
 
-    __slots__ = ("_by_id", "_coverage", "_data", "_extra", "_lazy", "_nodes", "_objects",
-                 "_objects_by_id", "_robots", "_scene")  # fmt: skip
+    __slots__ = ("_blocked", "_by_id", "_coverage", "_data", "_extra", "_lazy", "_nodes",
+                 "_objects", "_objects_by_id", "_robots", "_scene")  # fmt: skip
 
     def __init__(self, scene: Scene, data: dict[str, Any], nodes: NodeData | None = None) -> None:
         put = object.__setattr__
@@ -258,7 +258,7 @@ class StateView(_Frozen):
         put(self, "_data", data)
         put(self, "_extra", nodes or _NO_NODE_DATA)
         for name in ("_robots", "_by_id", "_objects", "_objects_by_id", "_coverage", "_nodes",
-                     "_lazy"):  # fmt: skip
+                     "_lazy", "_blocked"):  # fmt: skip
             put(self, name, None)
 
     @property
@@ -303,6 +303,12 @@ class StateView(_Frozen):
             object.__setattr__(self, "_robots", tuple(views))
         return self._robots  # type: ignore[return-value]
 
+    def _blocked_ids(self) -> frozenset[int]:
+        """The ids of the robots reported stuck (the state's ``"blocked"`` list)."""
+        if self._blocked is None:
+            object.__setattr__(self, "_blocked", frozenset(self._data.get("blocked") or ()))
+        return self._blocked  # type: ignore[return-value]
+
     def _robot_view(self, r: dict[str, Any]) -> RobotView:
         """The view of one robot of the per-robot form."""
         rid = int(r["id"])
@@ -313,7 +319,8 @@ class StateView(_Frozen):
         heading = float(r.get("heading", 0.0))
         done = r.get("done") is True
         return RobotView(rid, kind, (float(px), float(py)), (vx, vy), heading, radius, vmax,
-                         amax, turn, sense, color, math.hypot(vx, vy), start, done)  # fmt: skip
+                         amax, turn, sense, color, math.hypot(vx, vy), start, done,
+                         rid in self._blocked_ids())  # fmt: skip
 
     def _compact_robots(self, cols: dict[str, Any]) -> list[RobotView]:
         """Every robot's view from the compact form, in one pass (as :meth:`_robot_at` for each)."""
@@ -326,13 +333,15 @@ class StateView(_Frozen):
         dones = cols.get("done") or [False] * n
         make = tuple.__new__
         hypot = math.hypot
+        blocked = self._blocked_ids()
         views = []
         for i, rid in enumerate(ids):
             kind, radius, vmax, amax, turn, sense, color, start = static[int(rid)]
             vx, vy = vel[2 * i], vel[2 * i + 1]
             views.append(make(RobotView, (int(rid), kind, (pos[2 * i], pos[2 * i + 1]), (vx, vy),
                                           heads[i], radius, vmax, amax, turn, sense, color,
-                                          hypot(vx, vy), start, dones[i] is True)))  # fmt: skip
+                                          hypot(vx, vy), start, dones[i] is True,
+                                          int(rid) in blocked)))  # fmt: skip
         return views
 
     def _robot_at(self, i: int) -> RobotView:
@@ -347,7 +356,7 @@ class StateView(_Frozen):
         heading = float(heads[i]) if heads else 0.0
         done = bool(dones) and dones[i] is True
         return RobotView(rid, kind, (px, py), (vx, vy), heading, radius, vmax, amax, turn, sense,
-                         color, math.hypot(vx, vy), start, done)  # fmt: skip
+                         color, math.hypot(vx, vy), start, done, rid in self._blocked_ids())  # fmt: skip
 
     @property
     def robot_ids(self) -> tuple[int, ...]:

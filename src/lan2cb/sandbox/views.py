@@ -43,9 +43,14 @@ class RobotView(NamedTuple):
             current command is the one its execute returned at the previous control step. A
             robot of a running node counts only a command of that node: False until the node's
             execute has given it one (a hold left from an earlier node does not count).
+        blocked: True once the robot is reported stuck: for 5 simulated seconds it has not come
+            0.1 m closer to its go_to goal or next waypoint (jammed in a formation, pressed
+            against an obstacle or other robots); False again once it makes progress or gets
+            another point. React with other points, another allocation or a path around.
 
     Example:
         arrived = all(state.robot(i).command_done for i in (0, 1, 2))
+        jammed = [r.id for r in state.robots if r.blocked]
     """
 
     id: int
@@ -62,6 +67,7 @@ class RobotView(NamedTuple):
     speed: float = 0.0
     start: Point = (0.0, 0.0)
     command_done: bool = False
+    blocked: bool = False
 
 
 class ObjectView(NamedTuple):

@@ -47,6 +47,7 @@ _EVENT_TEXT = {
     "rejected": "{stage}: {what} rejected ({cause}): {reason}",
     "skipped": "not run this step: {units} ({message})",
     "fleet_fault": "fleet: {message}",
+    "stuck": "{message}",
     "gate_failure": "unit {unit} ({kind}) rejected by the code gate: {problems}",
     "llm_error": "LLM error in stage {stage}: {message}",
     "error": "{reason}: {message}",
