@@ -256,17 +256,18 @@ def go_to_each(
         speed: m/s for all (None = each robot's max).
         tolerance: reached within this distance.
         together: True = all robots arrive at the same moment (each slowed in proportion to its
-            remaining distance; the slowest sets the pace). With goals assigned by
-            lib.allocation.capt this is CAPT: robots that start and end at least D apart stay
-            about D/sqrt(2) apart on the way, so tight rings and blocks (0.5-1 m spacing) fill
-            without jams. Without it, early robots park in the way of later ones.
+            remaining distance; the slowest sets the pace). With goals from lib.alloc.capt this
+            is CAPT: robots that start and end at least D apart stay about D/sqrt(2) apart on
+            the way. Use it for tight rings and blocks (0.5-1 m spacing): with min_conflict
+            goals and no together, early robots may park in the way of later ones.
 
     Returns:
         A GoToEach team command.
 
     Example:
         return go_to_each(state.node(3).robot_ids, goals, speed=0.5)
-        return go_to_each(ids, [goals[k] for k in lib.allocation.capt(starts, goals, 0.5).goal_index], together=True)
+        pick = lib.alloc.capt(starts, goals, max_speed=0.5).goal_index
+        return go_to_each(ids, [goals[k] for k in pick], speed=0.5, together=True)
     """
     name = "go_to_each"
     team = _team_ids(name, ids)

@@ -52,9 +52,9 @@ HOLD, VELOCITY, GOTO, PATH, TURN = 0, 1, 2, 3, 4
 """Row modes: what kind of command a robot follows."""
 _HOLD = Hold()
 NO_NODE = -1
+"""The issuer or driver of a robot that no node commands or drives."""
 NO_TEAM = -1
 """The team label of a row that arrives on its own (see :mod:`.together`)."""
-"""The issuer or driver of a robot that no node commands or drives."""
 _TEAM_CACHE = 8
 """Team commands whose robot rows are kept (the same command returned every step is looked up
 once)."""
