@@ -408,7 +408,8 @@ def test_report_in_a_browser(run_dir: Path, report: str, tmp_path: Path) -> None
     page = (run_dir / "report.html").as_uri()
     png = tmp_path / "report.png"
     flags = [binary, *CHROMIUM_FLAGS, f"--user-data-dir={tmp_path / 'profile'}"]
-    shot = [f"--screenshot={png}", "--window-size=1280,2000"]
+    width, height = 1280, 2800  # tall enough for the Metrics tables and the Gantt chart below
+    shot = [f"--screenshot={png}", f"--window-size={width},{height}"]
     done = subprocess.run(
         [*flags, *shot, "--dump-dom", page],
         capture_output=True,
@@ -427,13 +428,14 @@ def test_report_in_a_browser(run_dir: Path, report: str, tmp_path: Path) -> None
     record = json.loads((run_dir / "result.json").read_text())
     assert str(record["llm"]["input_tokens"]) in text and str(record["ticks"]) in text
     assert "<script" not in dom.lower()
+    assert "CPU time per unit" in text and "system-call filter (seccomp)" in text
 
     image = Image.open(png).convert("RGB")
-    assert image.size == (1280, 2000)
+    assert image.size == (width, height)
     colors = image.getcolors(1 << 20)
     assert colors is not None and len(colors) > 200
     white = sum(n for n, c in colors if min(c) >= 245)
-    assert white < 0.9 * 1280 * 2000
+    assert white < 0.9 * width * height
     assert _near(image, STATUS_COLORS["Running"][0]) > 20_000  # the Gantt bars
     assert _near(image, STATUS_COLORS["Success"][0]) > 5_000  # the final tree
     for status in ("Idle", "Failure"):  # the legend
@@ -467,3 +469,95 @@ def test_report_lists_rejections_node_failures_and_skipped_steps(
     assert (
         "not run this step: node3.execute, mission_finished (not run: the run is stopping" in text
     )
+
+
+def _section(html: str, name: str) -> str:
+    start = html.index(f'<section id="{name}">')
+    return html[start : html.index("</section>", start)]
+
+
+RAW_JSON = re.compile(r"[\[{]\s*(?:\"|&#34;|&quot;)|(?:\"|&#34;|&quot;)\s*:\s|\[\]|\{\}")
+
+
+def test_metrics_block_has_tables_not_json(run_dir: Path, report: str) -> None:
+    metrics = _section(report, "metrics")
+    assert RAW_JSON.search(metrics) is None, RAW_JSON.search(metrics)
+    record = json.loads((run_dir / "result.json").read_text())
+    times = record["unit_times"]
+    assert len(times) >= 5
+    # one row per unit, slowest first, times with units and each unit's node
+    rows = re.findall(
+        r"<tr><th><code>([^<]+)</code>(.*?)</th><td>([\d.]+) (µs|ms|s) CPU", metrics, re.S
+    )
+    assert [unit for unit, _, _, _ in rows] == sorted(times, key=lambda u: -times[u])
+    scale = {"µs": 1e-6, "ms": 1e-3, "s": 1.0}
+    for unit, where, number, unit_name in rows:
+        assert float(number) * scale[unit_name] == pytest.approx(times[unit], rel=0.01)
+        node = re.match(r"node(\d+)\.", unit)
+        expected = f"node {node.group(1)}: " if node else "the mission-finish condition"
+        assert expected in where, (unit, where)
+    text = page_text(metrics)
+    assert "CPU time per unit" in text and "total" in text
+    assert "herd all sheep into the east pen" in text  # a superseded node's task
+    # the sandbox's report with readable labels
+    assert "Sandbox" in text
+    assert "system-call filter (seccomp)" in text and "resource limits" in text
+    assert (
+        "address space 1 GiB" in text
+        and "none allowed: file writes, core dumps" in text
+        and "RLIMIT" not in metrics
+    )
+    assert "uid_before" not in text and "no_new_privs" not in text
+    assert "unit_times" not in text and "unit times" not in text
+
+
+def test_assumptions_are_shown_once(run_dir: Path, report: str) -> None:
+    record = json.loads((run_dir / "result.json").read_text())
+    assert record["assumptions"]
+    start = report.index('<section id="llm">')  # the LLM exchanges quote the prompts as sent
+    page = page_text(report[:start] + report[report.index("</section>", start) :])
+    for item in record["assumptions"]:
+        assert page.count(norm(item)) == 1, item
+    listed = re.search(r'<ul id="assumptions">(.*?)</ul>', report, re.S)
+    assert listed is not None
+    assert listed.group(1).count("<li>") == len(record["assumptions"])
+    assert "assumptions" not in page_text(_section(report, "metrics")).lower()
+    mission = _section(report, "mission")
+    assert "Tasks:" in mission  # the standardised mission is still there, without the list
+    assert f"Assumptions: {len(record['assumptions'])}, listed under Assumptions" in mission
+
+
+def test_metrics_nested_values_are_tables_and_escaped(run_dir: Path, tmp_path: Path) -> None:
+    folder = tmp_path / "nested"
+    shutil.copytree(run_dir, folder)
+    record = json.loads((folder / "result.json").read_text())
+    record["unit_times"] = {
+        PAYLOAD: 0.5,
+        "node7.execute": {"cpu_s": 0.00025, "wall_s": 1.5, "calls": 12},
+        "node1.execute": 2.25,
+    }
+    record["sandbox"]["warnings"] = [PAYLOAD, "seccomp: 'x' unknown"]
+    record["sandbox"]["lib_errors"] = {"geometry<b>": PAYLOAD}
+    record["sandbox"]["rlimits"]["RLIMIT_CPU"] = -1
+    record["fault_list"] = [
+        {"unit": "node2.execute", "node": 2, "kind": "execute", "error": "ValueError",
+         "message": PAYLOAD, "t": 1.5, "effect": "node failed"},
+    ]  # fmt: skip
+    record["custom"] = {"levels": [1, {"deep": PAYLOAD}], "empty": {}, "none": []}
+    record["llm"]["rejected_by_cause"] = {"dry_run": 2}
+    (folder / "result.json").write_text(json.dumps(record))
+    html = write_report(folder).read_text(encoding="utf-8")
+    metrics = _section(html, "metrics")
+    assert "<script" not in html.lower()
+    assert "geometry<b>" not in metrics and "geometry&lt;b&gt;" in metrics
+    assert RAW_JSON.search(metrics) is None, RAW_JSON.search(metrics)
+    assert "&lt;/pre&gt;&lt;script&gt;alert(1)&lt;/script&gt;" in metrics
+    text = page_text(metrics)
+    assert text.count(PAYLOAD) == 5  # a unit id, a warning, a library error, a fault, custom
+    assert "2.25 s CPU" in text and "500 ms CPU" in text and "250 µs CPU" in text
+    assert "1.5 s wall" in text and "12 calls" in text
+    units = re.findall(r"<tr><th><code>([^<]+)</code>", metrics)
+    assert units[0] == "node1.execute" and units[-1] == "node7.execute"
+    assert "CPU time unlimited" in text and "rejected by cause dry_run 2" in text
+    assert "custom levels 1 deep" in text and "empty none none none" in text
+    assert "fault list" in text and "node failed" in text

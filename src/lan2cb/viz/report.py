@@ -16,6 +16,7 @@ from __future__ import annotations
 
 import base64
 import json
+import re
 import tempfile
 from collections import defaultdict
 from collections.abc import Iterable
@@ -30,7 +31,8 @@ from ..llm.redact import known_secrets, redact
 from ..runtime.session import read_session
 from ..textsafe import terminal_safe
 from ..world.io import parse_yaml
-from .palette import legend_entries, status_colors
+from .palette import legend_entries
+from .report_metrics import metrics_view
 from .report_tree import build_timeline, ids_text, tree_view
 
 REPORT_NAME = "report.html"
@@ -54,37 +56,6 @@ _EVENT_TEXT = {
     "mission_finished": "the mission-finish condition fired",
     "run_end": "run ended: {reason}",
 }
-_METRICS = (  # (group, label, "" = result.json or "llm" = its llm record, key, unit)
-    ("Run", "mission", "", "mission", ""),
-    ("Run", "model", "", "model", ""),
-    ("Run", "template", "", "template", ""),
-    ("Run", "faithful", "", "faithful", ""),
-    ("Run", "seed", "", "seed", ""),
-    ("Run", "oracle", "", "oracle", ""),
-    ("Execution", "mission finished", "", "mission_finished", ""),
-    ("Execution", "stop reason", "", "stop_reason", ""),
-    ("Execution", "simulated time", "", "sim_time_s", " s"),
-    ("Execution", "ticks", "", "ticks", ""),
-    ("Execution", "wall time", "", "wall_s", " s"),
-    ("Execution", "faults", "", "faults", ""),
-    ("Execution", "code-gate failures", "", "gate_failures", ""),
-    ("Execution", "replans", "", "replans", ""),
-    ("LLM", "LLM calls", "llm", "calls", ""),
-    ("LLM", "input tokens", "llm", "input_tokens", ""),
-    ("LLM", "cached input tokens", "llm", "cached_input_tokens", ""),
-    ("LLM", "output tokens", "llm", "output_tokens", ""),
-    ("LLM", "LLM errors", "llm", "errors", ""),
-    ("LLM", "repairs", "llm", "repairs", ""),
-)
-_SHOWN = frozenset({k for _, _, src, k, _ in _METRICS if not src}) | {
-    "shield",
-    "llm",
-    "success",
-    "verdict",
-    "final_statuses",
-}
-_STAGE_KEYS = ("calls", "errors", "input_tokens", "output_tokens", "cost_usd", "latency_s")
-
 __all__ = ["REPORT_NAME", "environment", "load_run", "write_report"]
 
 
@@ -106,23 +77,32 @@ def environment() -> Environment:
     )
 
 
+def event_text(event: dict[str, Any]) -> str | None:
+    """A run event's line as the report lists it (``node 2 started: ...``); None for the
+    events the report leaves out (LLM exchanges, configuration, shield records...)."""
+    template = _EVENT_TEXT.get(str(event.get("event")))
+    if template is None:
+        return None
+    fields = defaultdict(str, {k: str(v) for k, v in event.items()})
+    fields["robots"] = ids_text(list(event.get("robots") or []))
+    fields["line"] = f" (line {event['line']})" if event.get("line") else ""
+    fields["what"] = str(event.get("unit") or event.get("kind") or "reply")
+    fields["units"] = ", ".join(map(str, event.get("units") or []))
+    return template.format_map(fields)
+
+
 def _events_view(events: list[dict[str, Any]]) -> list[dict[str, Any]]:
     out = []
     for e in events:
-        template = _EVENT_TEXT.get(str(e.get("event")))
-        if template is None:
+        text = event_text(e)
+        if text is None:
             continue
-        fields = defaultdict(str, {k: str(v) for k, v in e.items()})
-        fields["robots"] = ids_text(list(e.get("robots") or []))
-        fields["line"] = f" (line {e['line']})" if e.get("line") else ""
-        fields["what"] = str(e.get("unit") or e.get("kind") or "reply")
-        fields["units"] = ", ".join(map(str, e.get("units") or []))
         t = e.get("t")
         out.append(
             {
                 "t": f"{float(t):g}" if isinstance(t, int | float) else "",
                 "kind": str(e["event"]),
-                "text": template.format_map(fields),
+                "text": text,
                 "detail": str(e.get("traceback") or ""),
             }
         )
@@ -163,53 +143,29 @@ def _llm_view(events: list[dict[str, Any]]) -> list[dict[str, Any]]:
     return out
 
 
-def _fmt(value: Any) -> str:
-    if isinstance(value, bool):
-        return "yes" if value else "no"
-    if value is None:
-        return "—"
-    if isinstance(value, float):
-        return f"{value:.6g}"
-    if isinstance(value, dict | list):
-        return json.dumps(value, separators=(", ", ": "))
-    return str(value)
+_ASSUMPTIONS = re.compile(r"^\s*#*\s*\**assumptions\b", re.IGNORECASE)
 
 
-def _metrics_view(record: dict[str, Any], mission: dict[str, Any]) -> dict[str, Any]:
-    llm = record.get("llm") if isinstance(record.get("llm"), dict) else {}
-    est = " (estimated)" if llm.get("tokens_estimated") else ""
-    groups: dict[str, list[tuple[str, str]]] = {"Run": [], "Execution": [], "LLM": []}
-    for group, label, src, key, unit in _METRICS:
-        data = llm if src else record
-        if key in data:
-            value = _fmt(data[key]) + (unit if data[key] is not None else "")
-            groups[group].append((label, value + (est if key.endswith("tokens") else "")))
-    if mission.get("category"):
-        groups["Run"].insert(1, ("category", str(mission["category"])))
-    groups["Run"] += [(k.replace("_", " "), _fmt(v)) for k, v in record.items() if k not in _SHOWN]
-    if isinstance(record.get("shield"), dict):
-        shield = ", ".join(f"{k} {v}" for k, v in record["shield"].items()) or "none"
-        groups["Execution"].append(("shield interventions", shield))
-    if "cost_usd" in llm:
-        basis = f" ({llm['cost_basis']})" if llm.get("cost_basis") else ""
-        groups["LLM"].append(("cost", f"${float(llm['cost_usd'] or 0):.4f}{basis}"))
-    success = record.get("success")
-    label = {True: "success", False: "failure"}.get(success, "no verdict")
-    finals = [
-        {"idx": k, "status": str(v), "fill": status_colors(v)[0], "stroke": status_colors(v)[1]}
-        for k, v in (record.get("final_statuses") or {}).items()
-    ]
-    stages = [
-        {"stage": stage, **{k: _fmt(d.get(k)) for k in _STAGE_KEYS}}
-        for stage, d in (llm.get("by_stage") or {}).items()
-        if isinstance(d, dict)
-    ]
-    return {
-        "groups": [(g, rows) for g, rows in groups.items() if rows],
-        "verdict": {"ok": success, "label": label, "text": str(record.get("verdict") or "")},
-        "finals": finals,
-        "stages": stages,
-    }
+def _without_assumptions(text: str, assumptions: list[str]) -> str:
+    """The standardised mission without its Assumptions section when the page lists the
+    assumptions anyway (the section's extent as :func:`lan2cb.planner.analysis.parse_assumptions`
+    reads it: its heading, then bullets, indented continuations and blank lines)."""
+    lines = text.splitlines()
+    start = next((k for k, line in enumerate(lines) if _ASSUMPTIONS.match(line)), None)
+    if not assumptions or start is None:
+        return text
+    end, heading, items = start + 1, 0, False
+    for line in lines[start + 1 :]:
+        stripped = line.strip()
+        if stripped and stripped[0] in "-*•":
+            items = True
+        elif stripped and not (items and line[:1].isspace()):
+            if items or heading >= 3:
+                break
+            heading += 1
+        end += 1
+    note = f"Assumptions: {len(assumptions)}, listed under Assumptions on this page"
+    return "\n".join([*lines[:start], note, *([""] if end < len(lines) else []), *lines[end:]])
 
 
 def _data_uri(path: Path, mime: str) -> str:
@@ -307,6 +263,7 @@ def load_run(run_dir: Path) -> dict[str, Any]:
         for p in [*sorted(plan_dir.glob("*.py")), *sorted(plan_dir.glob("superseded/*.py"))]
     ]
     name = str(record.get("mission") or mission.get("id") or run_dir.name)
+    assumptions = [str(a) for a in analysis.get("assumptions") or record.get("assumptions") or []]
     return {
         "title": f"lan2cb run: {name}",
         "run_name": run_dir.name,
@@ -315,11 +272,9 @@ def load_run(run_dir: Path) -> dict[str, Any]:
             "description": str(mission.get("description") or "").strip(),
             "category": str(mission.get("category") or ""),
         },
-        "analysis": str(analysis.get("mission_text") or ""),
-        "assumptions": [
-            str(a) for a in analysis.get("assumptions") or record.get("assumptions") or []
-        ],
-        "metrics": _metrics_view(record, mission),
+        "analysis": _without_assumptions(str(analysis.get("mission_text") or ""), assumptions),
+        "assumptions": assumptions,
+        "metrics": metrics_view(record, mission, events),
         "timeline": build_timeline(events, float(end)),
         "tree": tree_view(tree) if isinstance(tree, dict) else None,
         "bt_json": json.dumps(tree, indent=1) if tree is not None else "",
