@@ -133,7 +133,7 @@ def _bench_plan(*flags: str, out: Path) -> tuple[int, str]:
 
 def test_bench_only_takes_several_ids(tmp_path: Path) -> None:
     code, output = _bench_plan("--only", "A02", "--only", "B05", out=tmp_path / "a")
-    assert "benchmark: 2 missions x 1 configurations" in output, output
+    assert "benchmark: 2 missions x 1 configuration x" in output, output
     code, output = _bench_plan("--only", "A02, B05,C0", out=tmp_path / "b")
     expected = 2 + sum(1 for p in MISSIONS.iterdir() if p.name.startswith("C0"))
     assert f"benchmark: {expected} missions x" in output, output
@@ -157,7 +157,7 @@ def test_bench_refuses_an_output_folder_another_bench_uses(tmp_path: Path) -> No
     [line] = output.strip().splitlines()[-1:]
     assert line.startswith(f"error: {out}: another lan2cb benchmark (process {os.getpid()}")
     code, output = _bench_plan("--only", "A02", out=out)  # free again
-    assert "benchmark: 1 missions" in output and not (out / ".lock").exists()
+    assert "benchmark: 1 mission x" in output and not (out / ".lock").exists()
 
 
 def test_an_interrupted_bench_run_is_not_done(tmp_path: Path) -> None:

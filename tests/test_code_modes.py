@@ -157,7 +157,7 @@ def test_bench_compares_the_two_modes(tmp_path: Path) -> None:
     result = runner.invoke(app, ["bench", str(DATASET), "--only", "B02", "--template", "on",
                                  "--code", "both", "--out", str(out)])  # fmt: skip
     assert result.exit_code == 0, result.output
-    assert "1 missions x 2 configurations" in result.output
+    assert "1 mission x 2 configurations" in result.output
     table = json.loads((out / "bench.json").read_text())
     overall = {e["config"]: e for e in table["entries"] if e["category"] == "overall"}
     assert set(overall) == {"reference-template", "reference-template-ready"}

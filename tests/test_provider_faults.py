@@ -276,9 +276,8 @@ def test_a_wrong_shape_ends_a_run_with_one_line_and_a_result(tmp_path: Path) -> 
         "openai/gpt-4.1: gave up after 5 attempts: the server's reply has "
         "choices[0].message = 5, not an object"
     )
-    assert [line for line in result.output.splitlines() if "choices[0]" in line] == [
-        f"the run never started: llm_error ({reason})"
-    ]
+    [line] = [line for line in result.output.splitlines() if "choices[0]" in line]
+    assert line.startswith(f"the run never started: llm_error ({reason}); command ")
     record = json.loads((out / "result.json").read_text(encoding="utf-8"))
     assert record["stop_reason"] == "llm_error" and record["message"] == reason
     for path in out.rglob("*"):

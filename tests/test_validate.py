@@ -44,7 +44,7 @@ def test_mission_ok_says_mission(tmp_path: Path, world_data: dict) -> None:
         assert result.exit_code == 0, result.output
         assert result.stdout.strip() == (
             f"ok: {path}: mission 'M1' (category A, max_time 30 s), world with 3 robots, "
-            "1 objects, 2 regions, 1 obstacles"
+            "1 object, 2 regions, 1 obstacle"
         )
 
 

@@ -14,6 +14,7 @@ from .mission import Mission, load_mission, mission_path
 from .runtime.folder import is_run_folder
 from .runtime.plan import MAX_TREE_CHARS, load_plan, read_plan_file
 from .sandbox.gate import MAX_SOURCE_CHARS, gate_problems
+from .wording import plural
 from .world import World, load_world
 from .world.io import read_yaml
 
@@ -68,15 +69,18 @@ def _validate_fleet(p: Path, against: Path | None) -> str:
 
     world = load_world(against) if against is not None else None  # a world file or a mission
     fleet = load_fleet(p, world)
-    what = f"fleet file for {len(fleet.robots)} robots, {len(fleet.objects)} objects on DDS domain {fleet.domain}"
+    what = (
+        f"fleet file for {plural(len(fleet.robots), 'robot')}, "
+        f"{plural(len(fleet.objects), 'object')} on DDS domain {fleet.domain}"
+    )
     return f"ok: {p}: {what}" + (f", matches {against}" if against is not None else "")
 
 
 def world_text(world: World) -> str:
-    """A world's contents in a few words: ``world with 3 robots, 1 objects, ...``."""
+    """A world's contents in a few words: ``world with 3 robots, 1 object, ...``."""
     return (
-        f"world with {len(world.robots)} robots, {len(world.objects)} objects, "
-        f"{len(world.regions)} regions, {len(world.obstacles)} obstacles"
+        f"world with {plural(len(world.robots), 'robot')}, {plural(len(world.objects), 'object')}, "
+        f"{plural(len(world.regions), 'region')}, {plural(len(world.obstacles), 'obstacle')}"
     )
 
 
@@ -138,7 +142,7 @@ def validate_path(path: str | Path, against: str | Path | None = None) -> str:
         problems = [Problem(x.path, x.reason, str(p)) for x in check_structure(tree)]
         if problems:
             raise ValidationError(problems)
-        return f"ok: {p}: behavior tree with {sum(1 for _ in tree.iter_nodes())} nodes"
+        return f"ok: {p}: behavior tree with {plural(sum(1 for _ in tree.iter_nodes()), 'node')}"
     if p.is_dir():
         return _validate_folder(p)
     if p.suffix == ".py":
@@ -280,10 +284,11 @@ def _validate_run_folder(root: Path) -> str:
     if problems:
         raise ValidationError(problems)
     superseded = len(list((plan_dir / "superseded").glob("*.py")))
-    older = f" ({superseded} superseded units not checked)" if superseded else ""
+    older = f" ({plural(superseded, 'superseded unit')} not checked)" if superseded else ""
     return (
         f"ok: {root}: run folder of {mission_text(mission)}; final plan: tree of "
-        f"{sum(1 for _ in plan.tree.iter_nodes())} nodes, {len(plan.units)} code units{older}; "
+        f"{plural(sum(1 for _ in plan.tree.iter_nodes()), 'node')}, "
+        f"{plural(len(plan.units), 'code unit')}{older}; "
         f"the run ended: {ended}"
     )
 
@@ -319,6 +324,8 @@ def _validate_plan_folder(root: Path, shown: Path) -> str:
         raise ValidationError(problems)
     plan, count = plans[0], len(plans) - 1
     return (
-        f"ok: {shown}: {mission_text(mission)}; plan: tree of {sum(1 for _ in plan.tree.iter_nodes())} nodes, "
-        f"{len(plan.units)} code units" + (f", {count} replan fixtures" if count else "")
+        f"ok: {shown}: {mission_text(mission)}; plan: tree of "
+        f"{plural(sum(1 for _ in plan.tree.iter_nodes()), 'node')}, "
+        f"{plural(len(plan.units), 'code unit')}"
+        + (f", {plural(count, 'replan fixture')}" if count else "")
     )

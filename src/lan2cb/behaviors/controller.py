@@ -347,6 +347,19 @@ class Controller:
             tol[i] = cmd.tolerance
         return point, tol
 
+    def routes(self) -> list[list[tuple[float, float]]]:
+        """Each robot's points still to drive to (world order): a go-to's goal; a path's
+        waypoints from the one being approached on; ``[]`` for a hold, a velocity or a turn."""
+        out: list[list[tuple[float, float]]] = [[] for _ in self.robot_ids]
+        goal = self._goal.tolist()
+        for i in np.flatnonzero(self._mode == GOTO).tolist():
+            out[i] = [(goal[i][0], goal[i][1])]
+        for i, track in self._paths.items():
+            cmd = track.command
+            assert isinstance(cmd, FollowPath)
+            out[i] = [(w.x, w.y) for w in cmd.waypoints[track.index :]]
+        return out
+
     def is_done(self, robot_id: int, position: Sequence[float]) -> bool:
         """Is ``robot_id``'s current command complete with the robot at ``position``? (As in
         :meth:`done_flags`: never while its driving node has not commanded it.)"""

@@ -28,7 +28,15 @@ from . import fleet  # noqa: F401
 
 # isort: split
 from . import packs  # noqa: F401
-from .common import EXIT_BAD_INPUT, EXIT_FAILED, EXIT_INTERRUPTED, EXIT_OK, app, fail_bad_input
+from .common import (
+    EXIT_BAD_INPUT,
+    EXIT_FAILED,
+    EXIT_INTERRUPTED,
+    EXIT_OK,
+    app,
+    fail_bad_input,
+    note_process_start,
+)
 
 __all__ = [
     "EXIT_BAD_INPUT",
@@ -45,7 +53,9 @@ def main() -> None:
     """The ``lan2cb`` program: the command, then an exit that skips the interpreter's last
     garbage collection of everything the command built (about 0.8 s after a run on a busy
     machine; its files are written and its resources released by then), so a stopped run
-    ends within a second or two."""
+    ends within a second or two. The first command is timed from the process's start (its
+    closing line gives the whole wall time)."""
+    note_process_start()
     try:
         app()
     finally:

@@ -15,22 +15,30 @@ from typing import TYPE_CHECKING, Annotated, Any
 import typer
 
 from ..errors import Lan2cbError
+from ..wording import plural
 from .common import (
     EXIT_FAILED,
     EXIT_INTERRUPTED,
     EXIT_OK,
+    HELP_SETTINGS,
+    LIVE_BARE,
+    LIVE_HELP,
     _err,
     _out,
     _stop_signals,
     app,
     fail_bad_input,
+    on_off_command,
+    open_live,
 )
 
 if TYPE_CHECKING:
     from ..ros2.fleet import Fleet
     from ..world.model import World
 
-fleet_app = typer.Typer(help="Serve the simulator as a ROS 2 fleet over DDS.", no_args_is_help=True)
+fleet_app = typer.Typer(
+    help="Serve the simulator as a ROS 2 fleet over DDS.", no_args_is_help=True, **HELP_SETTINGS
+)
 app.add_typer(fleet_app, name="fleet")
 
 MAX_LINES = 10
@@ -88,7 +96,7 @@ def topic_lines(fleet: Fleet, world: World, limit: int = MAX_LINES) -> list[str]
     return lines
 
 
-@fleet_app.command()
+@fleet_app.command(cls=on_off_command(bare=LIVE_BARE))
 def serve(
     ctx: typer.Context,
     world_or_mission: Annotated[
@@ -127,6 +135,9 @@ def serve(
         float | None,
         typer.Option("--max-time", metavar="SECONDS", help="Stop after this much simulated time."),
     ] = None,
+    live: Annotated[
+        str | None, typer.Option("--live", metavar="[HOST:PORT]", help=LIVE_HELP)
+    ] = None,
 ) -> None:
     """Run the simulator in real time as ROS 2 robots: Twist commands in, poses out."""
     try:
@@ -150,6 +161,18 @@ def serve(
         raise fail_bad_input(exc) from None
     ctx.call_on_close(server.close)
     console = _out()
+    try:  # the fleet keeps real time itself: the view sends, it does not pace
+        view = open_live(live, world, 0.0, console, pace="real time, the fleet's own pace")
+    except Lan2cbError as exc:
+        raise fail_bad_input(exc) from None
+    on_tick = None
+    if view is not None:
+        ctx.call_on_close(view.close)
+        sim = server.sim
+
+        def on_tick(_: object) -> None:
+            view.tick(sim.time, sim.robot_positions, sim.robot_headings, sim.object_positions)
+
     for line in topic_lines(fleet, world):
         console.print(line, markup=False)
     text = fleet_yaml(fleet)
@@ -170,12 +193,13 @@ def serve(
         return stop.requested or server.time >= limit
 
     console.print(
-        f"serving {name}: {len(world.robots)} robots, {len(fleet.objects)} objects on DDS domain "
+        f"serving {name}: {plural(len(world.robots), 'robot')}, "
+        f"{plural(len(fleet.objects), 'object')} on DDS domain "
         f"{domain} at {server.rate_hz:g} Hz (Ctrl-C stops)",
         markup=False,
     )
     try:
-        server.serve(done)
+        server.serve(done, on_tick)
     except Lan2cbError as exc:
         _err().print(f"error: {exc}; stopped after {server.summary()}", markup=False)
         raise typer.Exit(EXIT_FAILED) from None

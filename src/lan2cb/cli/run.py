@@ -9,10 +9,10 @@ import typer
 from rich.console import Console
 
 from ..errors import FleetError, Lan2cbError
-from ..mission import Mission
-from ..world import load_world
+from ..wording import counts, plural
 
-if TYPE_CHECKING:
+if TYPE_CHECKING:  # (the mission and world models load in run, after its first status line)
+    from ..mission import Mission
     from ..ros2.bridge import FleetPlant
     from ..runtime.rerun import Rerun
     from ..runtime.stopping import StopRequest
@@ -22,9 +22,16 @@ from .common import (
     EXIT_FAILED,
     EXIT_INTERRUPTED,
     EXIT_OK,
+    FORCE_HELP,
+    LIVE_BARE,
+    LIVE_HELP,
     LLM_TIMEOUT_HELP,
     MAX_WALL_HELP,
+    ON_OFF,
     PACK_HELP,
+    SPEED_HELP,
+    AnnouncedProvider,
+    Steps,
     _default_out,
     _err,
     _given,
@@ -37,13 +44,19 @@ from .common import (
     check_code_mode,
     check_llm_timeout,
     check_packs,
+    command_started,
     fail_bad_input,
     live_lines,
+    observers,
+    on_off,
+    on_off_command,
+    open_live,
     run_ok,
+    run_steps,
 )
 
 
-@app.command()
+@app.command(cls=on_off_command("--template", "--faithful", bare=LIVE_BARE))
 def run(
     ctx: typer.Context,
     mission: Annotated[
@@ -75,11 +88,21 @@ def run(
         Path | None, typer.Option(help="World file, for a plain-text mission.")
     ] = None,
     template: Annotated[
-        bool, typer.Option("--template/--no-template", help="Standardise with the expert template.")
-    ] = True,
+        str,
+        typer.Option(
+            metavar="|".join(ON_OFF),
+            help="Standardise the mission text with the expert template: on or off (the old "
+            "--no-template is --template off).",
+        ),
+    ] = "on",
     faithful: Annotated[
-        bool, typer.Option(help="Let the LLM select ready nodes and update statuses (the paper).")
-    ] = False,
+        str,
+        typer.Option(
+            metavar="|".join(ON_OFF),
+            help="Let the LLM select ready nodes and update statuses (the paper): on or off (the "
+            "old bare --faithful is --faithful on).",
+        ),
+    ] = "off",
     code: Annotated[
         str,
         typer.Option(
@@ -101,14 +124,7 @@ def run(
     out: Annotated[
         Path | None, typer.Option(help="Run folder (default: runs/<id>-<time>).")
     ] = None,
-    force: Annotated[
-        bool,
-        typer.Option(
-            "--force",
-            help="Replace the earlier run in a non-empty --out (only a run folder: nothing "
-            "else is deleted).",
-        ),
-    ] = False,
+    force: Annotated[bool, typer.Option("--force", help=FORCE_HELP)] = False,
     seed: Annotated[int | None, typer.Option(help="Simulator seed (default: the world's).")] = None,
     gif: Annotated[bool, typer.Option("--gif/--no-gif", help="Draw replay.gif.")] = True,
     max_time: Annotated[
@@ -146,30 +162,52 @@ def run(
         list[str] | None,
         typer.Option("--pack", metavar="MODULE_OR_PATH", help=PACK_HELP),
     ] = None,
+    live: Annotated[
+        str | None, typer.Option("--live", metavar="[HOST:PORT]", help=LIVE_HELP)
+    ] = None,
+    speed: Annotated[float, typer.Option("--speed", metavar="FACTOR", help=SPEED_HELP)] = 1.0,
 ) -> None:
     """Run a mission: with an LLM, with its reference responses when no LLM is configured, or its
     hand-written plan; writes a run folder."""
-    from ..llm import ScriptedProvider, configured_model, make_provider
-    from ..planner.pipeline import PipelineOptions, run_mission
-    from ..runtime.folder import check_run_folder
-    from ..runtime.runfolder import run_plan_folder
-
     console = _out()
+    steps = Steps(console)
+    try:
+        _run(ctx, console, steps, **ctx.params)
+    finally:
+        steps.stop()
+
+
+def _run(ctx: typer.Context, console: Console, steps: Steps, *, mission: Path,
+         model: str | None, base_url: str | None, llm_timeout: float, world: Path | None,
+         template: str, faithful: str, code: str, plan_only: bool, max_calls: int | None,
+         max_cost: float | None, max_repairs: int, out: Path | None, force: bool,
+         seed: int | None, gif: bool, max_time: float | None, condition_every: int,
+         max_wall: float | None, fleet: Path | None, loopback: bool,
+         pack: list[str] | None, live: str | None, speed: float) -> None:  # fmt: skip
+    """:func:`run`, its steps shown by ``steps``."""
+    from ..llm import ScriptedProvider, configured_model, make_provider
+
     stop = _stop_signals(ctx)
     try:
         if base_url is not None and (model or configured_model()) is None:
             raise Lan2cbError(_BASE_URL_NEEDS_MODEL)
         check_llm_timeout(llm_timeout)
         check_code_mode(code)
+        use_template, use_faithful = on_off("--template", template), on_off("--faithful", faithful)
         if max_time is not None and not max_time > 0:
             raise Lan2cbError(f"--max-time must be more than 0 seconds, got {max_time:g}")
+        steps("loading the mission...")  # (the planner's imports are most of it)
+        from ..planner.pipeline import PipelineOptions, run_mission
+        from ..runtime.folder import check_run_folder
+        from ..runtime.runfolder import run_plan_folder
+
         rerun = _rerun(mission, world, console)
         if rerun is not None:  # a run folder: its mission again, with its recorded options
             from ..mission import load_mission
 
             meta, root = load_mission(rerun.mission_file), rerun.source
-            template = template if _given(ctx, "template") else rerun.template
-            faithful = faithful if _given(ctx, "faithful") else rerun.faithful
+            use_template = use_template if _given(ctx, "template") else rerun.template
+            use_faithful = use_faithful if _given(ctx, "faithful") else rerun.faithful
             code = code if _given(ctx, "code") else rerun.code
             max_repairs = max_repairs if _given(ctx, "max_repairs") else rerun.max_repairs
             plan_only = plan_only or (rerun.plan and not model and root is not None)
@@ -182,10 +220,13 @@ def run(
             raise Lan2cbError("--loopback is only for --fleet (DDS on this machine)")
         plant = _connect(fleet, meta, loopback, console, stop) if fleet is not None else None
         limit = max_time or meta.limits.max_time
-        live = live_lines(console)
+        shown = observers(live_lines(console), run_steps(steps, gif=gif, stop=stop))
         chosen = (
             rerun.pick_model(model, configured_model()) if rerun else model or configured_model()
         )
+        view = open_live(live, plant.world if plant is not None else meta.world, speed, console)
+        if view is not None:
+            ctx.call_on_close(view.close)
         has_plan = root is not None and (root / "plan").is_dir()
         reference = root / "reference.yaml" if root is not None else None
         oracle = root / "oracle.py" if root is not None and (root / "oracle.py").is_file() else None
@@ -197,7 +238,7 @@ def run(
             runner = lambda tick: run_plan_folder(  # noqa: E731
                 root, target, seed=seed, gif=gif, max_time=max_time,
                 condition_every=condition_every, on_tick=tick, max_wall=wall, force=force,
-                stop=stop, plant=plant, packs=packs, on_event=live,
+                stop=stop, plant=plant, packs=packs, on_event=shown, live=view,
             )  # fmt: skip
         else:
             if chosen is None:
@@ -225,28 +266,34 @@ def run(
                         "write the reply to NNN.reply.txt (Ctrl-C ends the run)",
                         markup=False,
                     )
-            options = PipelineOptions(template=template, faithful=faithful, code=code,  # type: ignore[arg-type]
+            provider = AnnouncedProvider(provider, steps)
+            options = PipelineOptions(template=use_template, faithful=use_faithful, code=code,  # type: ignore[arg-type]
                                       max_repairs=max_repairs, max_calls=max_calls,
                                       max_cost=max_cost)  # fmt: skip
             wall = _wall_limit(max_wall, manual=provider.model == "manual")
             runner = lambda tick: run_mission(  # noqa: E731
                 meta, provider, target, options=options, oracle=oracle, seed=seed, gif=gif,
                 max_time=max_time, max_wall=wall, on_tick=tick, force=force, stop=stop,
-                source=root, plant=plant, packs=packs, on_event=live,
+                source=root, plant=plant, packs=packs, on_event=shown, live=view,
             )  # fmt: skip
         try:
+            steps.stop()  # the spinner ends before the progress display starts (one at a time)
             with _progress(console) as progress:
-                task = progress.add_task("running", total=limit)
+                task = progress.add_task("starting...", total=limit)
+                steps.show_in(progress, task)
                 _, record = runner(lambda t: progress.update(task, completed=t))
         finally:
+            steps.stop()
             if plant is not None:
                 plant.close()  # zero Twists to every robot, whatever happened
     except FleetError as exc:
+        steps.stop()
         _err().print(f"error: {exc}", markup=False)
         raise typer.Exit(EXIT_INTERRUPTED if stop.requested else EXIT_FAILED) from None
     except Lan2cbError as exc:
+        steps.stop()
         raise fail_bad_input(exc) from None
-    _report(console, record, target)
+    _report(console, record, target, started=command_started(ctx))
     if record.get("stop_reason") == "interrupted" or stop.requested:
         raise typer.Exit(EXIT_INTERRUPTED)
     raise typer.Exit(EXIT_OK if run_ok(record) else EXIT_FAILED)
@@ -271,9 +318,9 @@ def _connect(
     fleet = load_fleet(path, mission.world)
     plant = FleetPlant(mission.world, fleet, loopback=loopback)
     try:
-        count = len(fleet.robots) + len(fleet.objects)
+        count = counts([(len(fleet.robots), "robot"), (len(fleet.objects), "object")])
         console.print(
-            f"waiting for the first pose of {count} robots and objects on DDS domain "
+            f"waiting for the first pose of {count} on DDS domain "
             f"{fleet.domain}{' (loopback)' if loopback else ''}, up to {fleet.start_timeout_s:g} s",
             markup=False,
         )
@@ -290,7 +337,8 @@ def _connect(
         plant.close()
         raise
     console.print(
-        f"fleet connected: {len(fleet.robots)} robots, {len(fleet.objects)} objects; "
+        f"fleet connected: {plural(len(fleet.robots), 'robot')}, "
+        f"{plural(len(fleet.objects), 'object')}; "
         "the mission is planned for the measured positions",
         markup=False,
     )
@@ -320,6 +368,7 @@ def _load_mission_arg(path: Path, world: Path | None) -> tuple[Mission, Path | N
     """The mission a ``run`` argument names, and its folder (None for a plain-text mission)."""
     from ..files import read_text
     from ..mission import Mission, load_mission, mission_path
+    from ..world import load_world
 
     if world is not None and (path.is_dir() or path.suffix in (".yaml", ".yml")):
         raise Lan2cbError(

@@ -21,6 +21,7 @@ from collections.abc import Callable
 from dataclasses import dataclass
 
 from ..errors import BudgetExceeded, LLMConfigError, LLMError
+from ..wording import plural
 from .base import Provider, Request, Response, Usage
 from .usage import REFERENCE_MODEL, UsageMeter, cost_usd, is_reference
 
@@ -71,7 +72,7 @@ class Budget:
         """
         if self.max_calls is not None and meter.calls >= self.max_calls:
             raise BudgetExceeded(
-                f"budget reached: {meter.calls} calls (--max-calls {self.max_calls})"
+                f"budget reached: {plural(meter.calls, 'call')} (--max-calls {self.max_calls})"
             )
         spent = meter.cost_usd  # finite: the meter clamps every count (usage.MAX_TOKENS)
         if self.max_cost is not None and spent is not None and spent >= self.max_cost:

@@ -29,6 +29,7 @@ from ..prompts import describe_now, state_reference
 from ..runtime.plan import MISSION_UNIT, Unit, unit_id
 from ..sandbox import GateError, Sandbox
 from ..sandbox.dialect import allowed_python
+from ..wording import plural
 from ..world import World
 from .dialogue import (
     CUT_OFF,
@@ -357,7 +358,7 @@ class CodeGenerator:
                     noun="failing units",
                 )
                 raise RepairFailed(
-                    f"{stage}: code still failing after {attempt} repairs: {details}"
+                    f"{stage}: code still failing after {plural(attempt, 'repair')}: {details}"
                 )
             self.dialogue.stats.repairs += 1
             if cut:

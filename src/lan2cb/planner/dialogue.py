@@ -21,6 +21,7 @@ from typing import Any, Literal, TypeVar
 from ..errors import Lan2cbError, Problem, ValidationError
 from ..llm import Message, Provider, Request, Response
 from ..prompts import PromptBook
+from ..wording import plural
 
 T = TypeVar("T")
 
@@ -309,7 +310,7 @@ class Dialogue:
                 repairing = attempt < self.max_repairs
                 told = clip(repair(text, problem), MAX_REPAIR_CHARS) if repair and repairing else ""
                 lines = problem_lines(problem)
-                more = f" (and {len(lines) - 1} more problems)" if len(lines) > 1 else ""
+                more = f" (and {plural(len(lines) - 1, 'more problem')})" if len(lines) > 1 else ""
                 cause: RejectionCause = "cut_off" if is_truncated(response) else "invalid"
                 self.reject(Rejection(
                     stage, None, None, "reply", cause, f"{lines[0] if lines else problem}{more}",
@@ -317,7 +318,7 @@ class Dialogue:
                 ))  # fmt: skip
                 if not repairing:
                     raise RepairFailed(
-                        f"{stage}: still wrong after {self.max_repairs} repairs: {problems}"
+                        f"{stage}: still wrong after {plural(self.max_repairs, 'repair')}: {problems}"
                     ) from None
                 self.stats.repairs += 1
                 feedback = told or self.prompts.render("repair", errors=problems)

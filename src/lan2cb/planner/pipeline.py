@@ -10,7 +10,7 @@ from __future__ import annotations
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 from ..errors import BudgetExceeded, Interrupted, Lan2cbError
 from ..llm import (
@@ -39,6 +39,9 @@ from .codegen import CodeGenerator, CodeMode
 from .dialogue import Dialogue, PlannerStats
 from .faithful import FaithfulBookkeeper
 from .replanner import LLMReplanner
+
+if TYPE_CHECKING:
+    from ..viz.live import LiveView
 
 
 @dataclass
@@ -176,13 +179,15 @@ def run_mission(
     plant: Plant | None = None,
     packs: Sequence[str] = (),
     on_event: Callable[[dict[str, Any]], None] | None = None,
+    live: LiveView | None = None,
 ) -> tuple[RunOutcome | None, dict[str, Any]]:
     """Run ``mission`` with the LLM pipeline into the run folder ``out`` (``max_wall``: the
     executive's wall-clock limit, seconds; ``force``: replace an earlier run in ``out``;
     ``stop``: the stop request SIGINT/SIGTERM go to, default one of its own; ``source``: the
     mission's folder, recorded for running it again; ``plant``: a ROS 2 fleet to drive instead
     of the simulator; ``packs``: behavior packs added to the mission's own; ``on_event``: sees
-    every session event as written; see :func:`..runtime.runfolder.execute`)."""
+    every session event as written; ``live``: a live view the run is sent to; see
+    :func:`..runtime.runfolder.execute`)."""
     opts = options or PipelineOptions()
     if plant is not None:  # plan for the positions the fleet measured
         mission = mission.model_copy(update={"world": plant.world})
@@ -207,12 +212,12 @@ def run_mission(
             mission, _setup(mission, provider, opts, meter, stats, seed, assumptions, active),
             out, seed=seed, gif=gif, max_time=max_time, max_wall=max_wall, on_tick=on_tick,
             config=config, finalize=finalize, force=force, stop=active, source=source, plant=plant,
-            packs=packs, on_event=on_event,
+            packs=packs, on_event=on_event, live=live,
         )  # fmt: skip
 
 
 def replay_llm_run(
-    run_dir: Path, out: Path, *, gif: bool = False
+    run_dir: Path, out: Path, *, gif: bool = False, live: LiveView | None = None
 ) -> tuple[RunOutcome | None, dict[str, Any]]:
     """Re-run a recorded LLM run with the same options, its LLM answers served from its own
     session log (no LLM is called), into ``out``."""
@@ -249,5 +254,5 @@ def replay_llm_run(
     return run_mission(
         mission, ReplayProvider(run_dir / "session.jsonl"), out, options=options, oracle=oracle,
         seed=start.get("seed", config.get("seed")), gif=gif, max_time=replay_max_time(events),
-        source=Path(source) if source else None,
+        source=Path(source) if source else None, live=live,
     )  # fmt: skip

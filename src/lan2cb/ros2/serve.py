@@ -43,6 +43,7 @@ import yaml
 
 from ..errors import FleetError, ValidationError
 from ..sim import Simulator
+from ..wording import plural
 from ..world.io import problems_from_pydantic
 from ..world.model import World
 from . import messages as m
@@ -416,7 +417,10 @@ class FleetServer:
     def summary(self) -> str:
         """One line: ticks, simulated seconds and commands received (per robot when few)."""
         total = sum(self.commands.values())
-        text = f"{self.ticks} ticks, {self.sim.time:.2f} s simulated, {total} commands received"
+        text = (
+            f"{plural(self.ticks, 'tick')}, {self.sim.time:.2f} s simulated, "
+            f"{plural(total, 'command')} received"
+        )
         if 1 < len(self.commands) <= 8 and total:
             text += " (" + ", ".join(f"robot {r}: {n}" for r, n in self.commands.items()) + ")"
         timeouts, invalid = sum(self.timeouts.values()), sum(self.invalid.values())

@@ -38,10 +38,11 @@ LOCK_NAME = ".lock"
 
 RUN_ENTRIES = frozenset(
     {"mission.yaml", "session.jsonl", "result.json", "plan", "trajectory.npz", "replay.gif",
-     "report.html", "manual", "replay", ".partial.replay.gif", LOCK_NAME}
+     "report.html", "manual", "replay", ".partial.replay.gif", "demo.png", LOCK_NAME}
 )  # fmt: skip
 """Every name a run writes into its folder (``manual/``: the manual provider's requests,
-``replay/``: ``lan2cb replay``'s default output)."""
+``replay/``: ``lan2cb replay``'s default output; ``demo.png``: ``lan2cb demo``'s picture, beside
+its ``trajectory.npz`` and ``result.json``)."""
 
 
 @dataclass

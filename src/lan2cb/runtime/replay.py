@@ -7,7 +7,7 @@ from collections import defaultdict, deque
 from collections.abc import Callable
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
@@ -22,6 +22,9 @@ from .plan import Plan, Unit
 from .runfolder import Setup, execute
 from .session import read_session
 from .stopping import StopRequest
+
+if TYPE_CHECKING:
+    from ..viz.live import LiveView
 
 
 class RecordedUnits:
@@ -91,6 +94,7 @@ def replay(
     | None = None,
     force: bool = False,
     stop: StopRequest | None = None,
+    live: LiveView | None = None,
 ) -> ReplayReport:
     """Re-run a recorded run from its folder with no LLM and compare the trajectories.
 
@@ -99,7 +103,8 @@ def replay(
     The replay goes to ``out`` (default: ``<run_dir>/replay``, replaced each time); an ``out`` that
     is not empty is refused unless ``force`` (as for a run). The recorded folder is locked while
     it is read (a run still writing it is refused). ``stop``: the stop request SIGINT/SIGTERM go
-    to during a fixed plan's replay (default: one of its own).
+    to during a fixed plan's replay (default: one of its own). ``live``: a live view the fixed
+    plan's replay is sent to (an LLM run's ``llm_replay`` brings its own).
     """
     files = RunFiles(Path(run_dir))
     check_run_files(files)
@@ -107,7 +112,7 @@ def replay(
         target = out or files.root / "replay"
         # claim the target now: refused early if busy, not empty or unsafe; the run claims it again
         claim_run_folder(target, force=force or out is None, purpose="replay").release()
-        return _replay(files, target, gif, llm_replay, stop)
+        return _replay(files, target, gif, llm_replay, stop, live)
 
 
 def check_run_files(files: RunFiles) -> None:
@@ -125,6 +130,7 @@ def _replay(
     gif: bool,
     llm_replay: Callable[[Path, Path, bool], tuple[RunOutcome | None, dict[str, Any]]] | None,
     stop: StopRequest | None,
+    live: LiveView | None = None,
 ) -> ReplayReport:
     events = list(read_session(files.session))
     config = next((e for e in events if e["event"] == "config"), {})
@@ -147,7 +153,7 @@ def _replay(
         mission, Setup(plan, units=units, replanner=RecordedReplanner(events)), target,
         seed=start.get("seed"), gif=gif, condition_every=config.get("condition_every", 1),
         max_time=replay_max_time(events), config={"mode": "plan"}, stop=stop,
-        source=Path(config["source"]) if config.get("source") else None,
+        source=Path(config["source"]) if config.get("source") else None, live=live,
     )  # fmt: skip
     return _compare(files, target, outcome, record, config.get("plant"))
 

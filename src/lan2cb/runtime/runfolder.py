@@ -20,7 +20,7 @@ import os
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import yaml
 
@@ -41,6 +41,9 @@ from .plant import Plant
 from .record import EMPTY_LLM, apply_oracle, failed_record, mission_to_data, result_record
 from .session import SessionLog, read_session
 from .stopping import StopRequest, stop_on_signals
+
+if TYPE_CHECKING:
+    from ..viz.live import LiveView
 
 __all__ = ["EMPTY_LLM", "RunFiles", "Setup", "SetupFailed", "execute", "failed_record",
            "mission_to_data", "render", "result_record", "run_plan_folder"]  # fmt: skip
@@ -103,6 +106,7 @@ def execute(
     plant: Plant | None = None,
     packs: Sequence[str] = (),
     on_event: Callable[[dict[str, Any]], None] | None = None,
+    live: LiveView | None = None,
 ) -> tuple[RunOutcome | None, dict[str, Any]]:
     """Run a mission into the run folder ``out``; returns the outcome (None if setup failed) and
     the result record.
@@ -120,7 +124,9 @@ def execute(
     ``packs``: behavior packs (``--pack``) added to the mission's own; every pack the run uses
     (those, the mission's and the installed ones) is recorded in the config and ``result.json``.
     ``on_event``: sees every session event as it is written (:class:`.session.SessionLog`'s
-    observer; the command line prints rejected units and failed nodes from it).
+    observer; the command line prints rejected units and failed nodes from it). ``live``: a
+    :class:`~lan2cb.viz.live.LiveView` that is sent the world before planning, then every step
+    and every event, and that paces the run (``--live``).
 
     Raises:
         PackError: a pack cannot be loaded (nothing is written).
@@ -139,7 +145,7 @@ def execute(
         return _execute(mission, setup, RunFiles(out), active, seed=seed, gif=gif,
                         condition_every=condition_every, max_time=max_time, max_wall=max_wall,
                         on_tick=on_tick, config=config, finalize=finalize, plant=plant,
-                        packs=loaded, on_event=on_event)  # fmt: skip
+                        packs=loaded, on_event=on_event, live=live)  # fmt: skip
 
 
 def with_packs(mission: Mission, packs: Sequence[str]) -> Mission:
@@ -166,10 +172,14 @@ def _execute(
     plant: Plant | None = None,
     packs: Sequence[Pack] = (),
     on_event: Callable[[dict[str, Any]], None] | None = None,
+    live: LiveView | None = None,
 ) -> tuple[RunOutcome | None, dict[str, Any]]:
     """:func:`execute` in a claimed folder."""
     outcome: RunOutcome | None = None
     traj: Trajectory | None = None
+    if live is not None:
+        live.scene(0.0)  # the world, while the model plans
+        on_event = _both(on_event, live.event)
     with SessionLog(files.session, observer=on_event) as log:
         files.mission.write_text(
             yaml.safe_dump(mission_to_data(mission), sort_keys=False), encoding="utf-8"
@@ -197,6 +207,8 @@ def _execute(
                     select_ready=ready.select_ready, apply_finish=ready.apply_finish, stop=stop,
                     plant=plant,
                 )  # fmt: skip
+                if live is not None:
+                    executive.on_tick = _both(on_tick, live.follow(executive))
                 outcome = executive.run(max_time=max_time, max_wall=max_wall)
                 save_final_plan(outcome, files.plan, log.secrets)
                 traj = executive.sim.trajectory
@@ -222,6 +234,20 @@ def _execute(
             _write_record(files, record, log.secrets)
     write_report_if_available(files.root, log.secrets)
     return outcome, record
+
+
+def _both(
+    first: Callable[[Any], None] | None, then: Callable[[Any], None]
+) -> Callable[[Any], None]:
+    """A callback that calls ``first`` (if any), then ``then``."""
+    if first is None:
+        return then
+
+    def both(value: Any) -> None:
+        first(value)
+        then(value)
+
+    return both
 
 
 def _write_record(files: RunFiles, record: dict[str, Any], secrets: Sequence[str]) -> None:
