@@ -178,6 +178,7 @@ def serve(
     text = fleet_yaml(fleet)
     if write_fleet is not None:
         try:
+            write_fleet.parent.mkdir(parents=True, exist_ok=True)
             write_fleet.write_text(text, encoding="utf-8")
         except OSError as exc:
             raise fail_bad_input(

@@ -8,14 +8,16 @@ Pacing: with a ``speed`` above 0 the run is held to ``speed`` times real time (1
 runs as fast as it goes. The view never waits for a viewer: messages go out whether anyone
 listens or not, and a slow viewer loses old messages (the server's backlog), never slows the run.
 Poses, transforms and goals are sent at most ``rate_hz`` times a wall-clock second, and less often
-when sending takes long (at most a tenth of the wall time goes to it, so a 10,000-robot team is
-sent a few times a second); the world and the robots' bodies again every 2 s and whenever a viewer
-subscribes (a viewer that joins late sees them at once); the tree when it changes; every run
-event as it happens.
+when sending takes long (at most about 5% of the wall time goes to it: a 1,000-robot team is
+sent about 6 times a second, a 10,000-robot one less than once). The world and the robots'
+bodies (built once) go out again every 2 s and, from a thread of their own, as soon as a viewer
+subscribes, even while the model plans; the tree when it changes; every run event as it
+happens. A failure to send stops the view (said once on stderr), never the run.
 """
 
 from __future__ import annotations
 
+import sys
 import threading
 import time
 from collections.abc import Callable
@@ -48,8 +50,12 @@ from .scene import (
 DEFAULT_HOST, DEFAULT_PORT = "127.0.0.1", 8765
 SCENE_EVERY_S = 2.0
 """Wall-clock seconds between two sendings of the world and the bodies."""
-BUDGET = 0.1
-"""At most this fraction of the wall time goes to sending poses, transforms and goals."""
+BUDGET = 0.05
+"""Sending poses, transforms and goals takes at most this share of the time it takes plus the
+time until the next sending (at most about 5% of the wall time)."""
+BACKLOG = 128
+"""Messages kept for a viewer that does not read fast enough (older ones are dropped): a stalled
+viewer costs the server at most this many messages of memory."""
 _QUIET = frozenset({"shield", "tree", "llm_request", "llm_response", "config"})
 """Events not sent as log lines (the tree has its own topic; the rest are bulky records)."""
 
@@ -97,6 +103,8 @@ class LiveView:
         speed: times real time (0: as fast as the run goes).
         rate_hz: most sendings of poses per wall-clock second.
         describe: a session event -> its log line (None: not sent).
+        on_error: told once, in one line, if sending ever fails (the run goes on without the
+            view); default: printed on stderr.
 
     Raises:
         MissingLiveExtra: ``foxglove-sdk`` is not installed.
@@ -112,6 +120,7 @@ class LiveView:
         speed: float = 1.0,
         rate_hz: float = 20.0,
         describe: Callable[[dict[str, Any]], str | None] | None = None,
+        on_error: Callable[[str], None] | None = None,
     ) -> None:
         require_sdk()
         import foxglove
@@ -128,6 +137,9 @@ class LiveView:
         self.speed = float(speed)
         self.period = 1.0 / float(rate_hz)
         self.describe = describe or _plain_line
+        self.on_error = on_error or _to_stderr
+        self.failed: str | None = None
+        """Why sending stopped (None: it did not)."""
         self.context = foxglove.Context()
         ctx = self.context
         self.world_ch = SceneUpdateChannel(WORLD_TOPIC, context=ctx)
@@ -146,6 +158,7 @@ class LiveView:
                 port=port,
                 context=ctx,
                 server_listener=_listener(self._subscribed),
+                message_backlog_size=BACKLOG,
             )
         except RuntimeError as exc:  # the SDK's error for an address in use or refused
             raise OSError(f"cannot listen on {host}:{port}: {exc}") from None
@@ -157,7 +170,12 @@ class LiveView:
         self._next_pose = 0.0
         self._next_scene = 0.0
         self._tree_key: Any = None
-        self._routes_key: Any = None
+        self._routes: Any = None  # the routes last sent
+        self._static: tuple[Any, Any] | None = None  # /world and /bodies, built once
+        self._lock = threading.Lock()  # one sender at a time (the step, the resender)
+        self._closed = threading.Event()
+        self._resender = threading.Thread(target=self._resend, name="live-resend", daemon=True)
+        self._resender.start()
         self.sent = 0
         """Pose sendings so far."""
         self.send_s = 0.0
@@ -177,12 +195,37 @@ class LiveView:
             return self.url
 
     # -- sending ------------------------------------------------------------------------------
-    def scene(self, t: float) -> None:
-        """Send the world and the bodies now (and the goals and the tree at the next step)."""
-        self._tree_key = self._routes_key = None
-        self.world_ch.log(world_scene(self.world, t))
-        self.bodies_ch.log(bodies_scene(self.world, t))
-        self._next_scene = time.monotonic() + SCENE_EVERY_S
+    def scene(self, t: float = 0.0) -> None:
+        """Send the world and the bodies now (and the goals and the tree at the next step).
+        Both are built once: the world does not change and the bodies move with their frames."""
+        self._guarded(self._send_scene, t)
+
+    def _send_scene(self, t: float) -> None:
+        with self._lock:
+            if self._static is None:
+                self._static = (world_scene(self.world, t), bodies_scene(self.world, t))
+            self._tree_key = self._routes = None
+            self.world_ch.log(self._static[0])
+            self.bodies_ch.log(self._static[1])
+            self._next_scene = time.monotonic() + SCENE_EVERY_S
+
+    def _resend(self) -> None:
+        """The resender thread: the world and the bodies to every viewer that subscribes, at
+        once, even while the model plans and no step runs."""
+        while not self._closed.is_set():
+            if self._subscribed.wait(0.2) and not self._closed.is_set():
+                self._subscribed.clear()
+                self.scene()
+
+    def _guarded(self, send: Callable[..., None], *args: Any) -> None:
+        """``send(*args)``; a failure stops the view (told once), never the run."""
+        if self.failed is not None:
+            return
+        try:
+            send(*args)
+        except Exception as exc:  # the view is a convenience: the run must go on
+            self.failed = f"{type(exc).__name__}: {exc}"
+            self.on_error(f"live view stopped sending ({self.failed}); the run goes on")
 
     def tick(
         self,
@@ -199,20 +242,28 @@ class LiveView:
         its speed. ``routes`` gives each robot's points to go (``Controller.routes``);
         ``tree_key`` something that changes with the tree's statuses, ``tree`` the tree's data
         and text (asked for only when the key changed)."""
+        self._guarded(self._send, t, robots, headings, objects, routes, tree_key, tree)
+        self._pace(t)
+
+    def _send(self, t: float, robots: np.ndarray, headings: np.ndarray, objects: np.ndarray,
+              routes: Callable[[], list[list[tuple[float, float]]]] | None,
+              tree_key: Callable[[], Any] | None,
+              tree: Callable[[], tuple[dict[str, Any], str]] | None) -> None:  # fmt: skip
+        """What :meth:`tick` sends."""
         now = time.monotonic()
-        if now >= self._next_scene or self._subscribed.is_set():
-            self._subscribed.clear()
-            self.scene(t)
+        if now >= self._next_scene:
+            self._send_scene(t)
         if tree_key is not None and tree is not None:
             key = tree_key()
             if key != self._tree_key:
                 self._tree_key = key
                 self.tree_ch.log(tree_message(*tree(), t))
         if now >= self._next_pose:
-            self._send_poses(t, robots, headings, objects, routes)
+            with self._lock:
+                self._send_poses(t, robots, headings, objects, routes)
             cost = time.monotonic() - now
-            self._next_pose = now + max(self.period, cost / BUDGET)
-        self._pace(t)
+            # sending takes at most BUDGET of the time between two sendings and itself
+            self._next_pose = now + max(self.period, cost * (1.0 + 1.0 / BUDGET))
 
     def follow(self, executive: Any) -> Callable[[float], None]:
         """The ``on_tick`` that sends an :class:`~lan2cb.runtime.executive.Executive`'s run."""
@@ -240,9 +291,8 @@ class LiveView:
             self.objects_ch.log(poses(objects, None, t))
         if routes is not None:
             points = routes()
-            key = repr(points)
-            if key != self._routes_key:  # the goals change rarely: sent when they do
-                self._routes_key = key
+            if points != self._routes:  # the goals change rarely: sent when they do
+                self._routes = points
                 self.goals_ch.log(goals_scene(robots, points, t))
         self.sent += 1
         self.send_s += time.perf_counter() - start
@@ -252,6 +302,9 @@ class LiveView:
         kind = str(record.get("event", ""))
         if kind in _QUIET:
             return
+        self._guarded(self._log_event, kind, record)
+
+    def _log_event(self, kind: str, record: dict[str, Any]) -> None:
         line = self.describe(record)
         if line:
             t = record.get("t")
@@ -272,8 +325,14 @@ class LiveView:
             self._origin = now - t / self.speed
 
     def close(self) -> None:
-        """Stop serving."""
+        """Stop serving (the resender first)."""
+        self._closed.set()
+        self._resender.join(timeout=2.0)
         self.server.stop()
+
+
+def _to_stderr(line: str) -> None:
+    print(line, file=sys.stderr, flush=True)
 
 
 def _plain_line(record: dict[str, Any]) -> str | None:

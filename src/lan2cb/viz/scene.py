@@ -252,12 +252,18 @@ def transforms(
 
 def poses(points: np.ndarray, headings: np.ndarray | None, t: float) -> Any:
     """A ``PosesInFrame`` of ``points`` (N, 2) with ``headings`` (N,) or none, in ``world``."""
-    from foxglove.messages import PosesInFrame
+    from foxglove.messages import Pose, PosesInFrame, Quaternion, Vector3
 
     xy = np.asarray(points, dtype=np.float64).reshape(-1, 2).tolist()
-    yaw = [0.0] * len(xy) if headings is None else np.asarray(headings).tolist()
-    return PosesInFrame(timestamp=stamp(t), frame_id=FIXED_FRAME,
-                        poses=[_pose(x, y, a) for (x, y), a in zip(xy, yaw, strict=True)])  # fmt: skip
+    if headings is None:
+        sz, cw = [0.0] * len(xy), [1.0] * len(xy)
+    else:
+        half = np.asarray(headings, dtype=np.float64) / 2.0
+        sz, cw = np.sin(half).tolist(), np.cos(half).tolist()
+    return PosesInFrame(timestamp=stamp(t), frame_id=FIXED_FRAME, poses=[
+        Pose(position=Vector3(x=x, y=y, z=0.0), orientation=Quaternion(x=0.0, y=0.0, z=z, w=w))
+        for (x, y), z, w in zip(xy, sz, cw, strict=True)
+    ])  # fmt: skip
 
 
 def goals_scene(
