@@ -12,6 +12,7 @@ from __future__ import annotations
 import html
 import json
 import urllib.parse
+from collections import Counter
 from pathlib import Path
 
 import pytest
@@ -278,11 +279,15 @@ def test_the_mcap_export_redacts_every_form(tmp_path: Path) -> None:
     export_mcap(run.out, out, secrets=[KEY])
     with out.open("rb") as stream:
         reader = make_reader(stream)
-        texts = [m.data for _, _, m in reader.iter_messages()]
-        texts += [json.dumps(m.metadata).encode() for m in reader.iter_metadata()]
+        texts = [(c.topic, m.data) for _, c, m in reader.iter_messages()]
+        texts += [("metadata", json.dumps(m.metadata).encode()) for m in reader.iter_metadata()]
     needles = [f.encode() for f in forms(KEY).values()] + [TAIL.encode()]
-    assert [n for n in needles if any(n in t for t in texts)] == []
-    assert sum(REDACTED.encode() in t for t in texts) == len(forms(KEY)) + 1
+    assert [n for n in needles if any(n in t for _, t in texts)] == []
+    # each fault on /lan2cb/events (its session line) and /log (its report line), the tree on
+    # /lan2cb/status and /tree; no other message and not the metadata holds a secret
+    redacted = Counter(topic for topic, t in texts if REDACTED.encode() in t)
+    faults = len(forms(KEY))
+    assert redacted == {"/lan2cb/events": faults, "/log": faults, "/lan2cb/status": 1, "/tree": 1}
 
 
 def test_requests_are_redacted_before_they_are_sent() -> None:

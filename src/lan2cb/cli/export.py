@@ -9,6 +9,7 @@ from typing import Annotated
 import typer
 
 from ..errors import Lan2cbError
+from ..wording import plural
 from .common import EXIT_INTERRUPTED, _err, _out, app, fail_bad_input
 
 
@@ -22,7 +23,9 @@ def export(
             metavar="FILE",
             help="Write the run as a ROS 2 MCAP recording: /robot<id>/odom (nav_msgs/Odometry), "
             "/object<id>/pose (geometry_msgs/PoseStamped), /lan2cb/status and /lan2cb/events "
-            "(std_msgs/String), at the simulated times.",
+            "(std_msgs/String), and the Foxglove scene of the live view (foxglove_msgs): /world "
+            "(arena, regions, obstacles), /bodies, /tf, /robots/poses, /objects/poses, /tree and "
+            "/log, at the simulated times; for Foxglove, ros2 bag and rosbags.",
         ),
     ],
     force: Annotated[bool, typer.Option("--force", help="Replace an existing FILE.")] = False,
@@ -43,7 +46,8 @@ def export(
         raise typer.Exit(EXIT_INTERRUPTED) from None
     console = _out()
     console.print(
-        f"wrote {summary.path}: {summary.total} messages on {len(summary.messages)} topics "
+        f"wrote {summary.path}: {plural(summary.total, 'message')} on "
+        f"{plural(len(summary.messages), 'topic')} "
         f"({summary.duration_s:g} s of simulated time)",
         markup=False,
     )

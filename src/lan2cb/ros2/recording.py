@@ -1,9 +1,12 @@
-"""A run folder as a ROS 2 recording: an MCAP file that Foxglove, ``ros2 bag`` and rosbags read.
+"""A run folder as a ROS 2 recording: an MCAP file that Foxglove, ``ros2 bag`` and rosbags read,
+and that shows the mission in Foxglove's 3D panel (the arena, the regions, the robots moving).
 
-:func:`export_mcap` turns a run folder's ``trajectory.npz`` and ``session.jsonl`` into MCAP
-(profile ``ros2``, message encoding ``cdr``, schemas in ROS 2 ``.msg`` text as ``ros2 bag``
+:func:`export_mcap` turns a run folder's ``mission.yaml``, ``trajectory.npz`` and ``session.jsonl``
+into MCAP (profile ``ros2``, every channel CDR, schemas in ROS 2 ``.msg`` text as ``ros2 bag``
 writes them). Every message is logged at the simulated time it describes (nanoseconds since the
-run started), and its ROS stamp is that same time:
+run started), and its stamp is that same time.
+
+The ROS 2 channels:
 
 * ``/<robot namespace>/odom`` (``nav_msgs/msg/Odometry``): each robot at each recorded frame;
   ``header.frame_id`` ``odom``, ``child_frame_id`` ``<namespace>/base_link``, the planar pose
@@ -13,17 +16,48 @@ run started), and its ROS stamp is that same time:
 * ``/lan2cb/status`` (``std_msgs/msg/String``): one compact JSON text per ``tree`` event of the
   session log: ``{"t", "why", "statuses": {idx: status}, "text"}``.
 * ``/lan2cb/events`` (``std_msgs/msg/String``): the session log's line of each run event
-  (:data:`RUN_EVENTS`; LLM exchanges, the configuration and the analysis are left out). The log is
-  redacted as it is written, and every text is redacted again as it is exported (the secrets of
-  the exporting environment, in clear or escaped), so no secret reaches the recording.
+  (:data:`RUN_EVENTS`; LLM exchanges, the configuration and the analysis are left out).
 
-The messages are encoded by ``mcap-ros2-support`` from plain dicts, so the export needs only the
-``mcap`` and ``mcap-ros2-support`` packages of the ``ros2`` extra, not ``cyclonedds``.
+The scene channels, the topics and messages of the live view (:mod:`lan2cb.viz.scene`, frame
+``world``), so that a recording looks like the live run:
+
+* ``/world`` and ``/bodies`` (``foxglove_msgs/msg/SceneUpdate``): the arena, the regions (with
+  their names) and the obstacles; the robots and objects, each locked to its frame. Written at
+  t = 0 and again every :data:`SCENE_EVERY_S` simulated seconds, so that a viewer seeking into the
+  middle of a long run has them.
+* ``/tf`` (``foxglove_msgs/msg/FrameTransforms``): ``world`` -> ``robot<id>`` and
+  ``object<id>`` at each frame; ``/robots/poses`` and ``/objects/poses``
+  (``foxglove_msgs/msg/PosesInFrame``) at each frame (the latter when the world has objects).
+* ``/tree`` (``lan2cb_msgs/msg/Tree``): the behavior tree's nodes and statuses and its text at
+  each ``tree`` event (the live view's JSON ``/tree``, typed: :mod:`.scene_msgs`).
+* ``/log`` (``foxglove_msgs/msg/Log``): one readable line per run event at its level, as the live
+  view logs it (the report's line of the event, faults and errors ``ERROR``, code-gate rejections
+  ``WARNING``; ``run_start`` and ``shield``, which the live view leaves out, have a line of their
+  own: :func:`.scene_msgs.log_line`), for Foxglove's Log panel.
+
+Why ROS 2 messages for the scene, not the protobuf the live view sends: rosbags refuses a whole
+MCAP file that has one protobuf or JSON-schema schema (it reads every schema as ROS text), and
+rosbag2 (``ros2 bag play``) refuses a bag whose topics have different serialization formats. So
+the scene goes in Foxglove's ROS 2 flavour of the same schemas (``foxglove_msgs``, which
+Foxglove's panels read like the protobuf ones; its definitions made from the SDK's protobuf
+schemas): the builders' messages are converted field by field (:func:`.scene_msgs.ros_message`)
+and everything is written by one ``mcap_ros2.writer.Writer``, with no second writer and no
+private API. ``ros2 bag play`` publishes the scene topics where the ``foxglove_msgs`` package is
+installed (``lan2cb_msgs`` is not a ROS package: ``/tree`` is for viewers and readers with the
+definition, which the file holds).
+
+The session log is redacted as it is written, and every text is redacted again as it is exported
+(the secrets of the exporting environment, in clear or escaped): the status and event texts, the
+tree, the log lines and the scene's names, so no secret reaches the recording.
+
+The export needs the ``ros2`` extra's ``mcap``, ``mcap-ros2-support`` and ``foxglove-sdk``, and
+``protobuf``; not ``cyclonedds``.
 """
 
 from __future__ import annotations
 
 import contextlib
+import heapq
 import json
 import math
 import os
@@ -37,17 +71,38 @@ import numpy as np
 
 from ..errors import Lan2cbError
 from ..llm.redact import known_secrets, redact, redact_data, secret_values
+from ..mission import load_mission
 from ..runtime.folder import RunFiles
 from ..sim import Trajectory
+from ..viz import scene
+from ..world.model import World
 from . import INSTALL_HINT, MissingExtraError
+from .scene_msgs import (
+    TREE_MSG_FIELDS,
+    TREE_TYPE,
+    foxglove_msg_fields,
+    log_line,
+    require_scene,
+    ros_message,
+    tree_of,
+    tree_ros,
+)
 
-__all__ = ["MSG_FIELDS", "RUN_EVENTS", "ExportSummary", "export_mcap", "message_definition"]
+__all__ = [
+    "MSG_FIELDS",
+    "RUN_EVENTS",
+    "SCENE_EVERY_S",
+    "ExportSummary",
+    "export_mcap",
+    "message_definition",
+]
 
 NANOS = 1_000_000_000
 _INT32_MAX = 2**31 - 1
 
 MSG_FIELDS: dict[str, str] = {
     "builtin_interfaces/Time": "int32 sec\nuint32 nanosec",
+    "builtin_interfaces/Duration": "int32 sec\nuint32 nanosec",
     "std_msgs/Header": "builtin_interfaces/Time stamp\nstring frame_id",
     "std_msgs/String": "string data",
     "geometry_msgs/Point": "float64 x\nfloat64 y\nfloat64 z",
@@ -60,21 +115,33 @@ MSG_FIELDS: dict[str, str] = {
     "geometry_msgs/TwistWithCovariance": "geometry_msgs/Twist twist\nfloat64[36] covariance",
     "nav_msgs/Odometry": "std_msgs/Header header\nstring child_frame_id\n"
     "geometry_msgs/PoseWithCovariance pose\ngeometry_msgs/TwistWithCovariance twist",
+    **TREE_MSG_FIELDS,
 }
-"""The fields of every ROS 2 message type the export writes (``<pkg>/<Type>`` -> its ``.msg``
-text without comments): the one place the definitions live; see :func:`message_definition`."""
+"""The fields of the ROS 2 message types the export writes (``<pkg>/<Type>`` -> its ``.msg`` text
+without comments), but for ``foxglove_msgs``: those are made from the ``foxglove-sdk`` schemas
+when needed (:func:`.scene_msgs.foxglove_msg_fields`); see :func:`message_definition`."""
+
+SCENE_EVERY_S = 10.0
+"""Simulated seconds between two writings of ``/world`` and ``/bodies`` (the first at 0)."""
 
 RUN_EVENTS = frozenset(
     {"run_start", "start", "finish", "trigger", "replan", "fault", "shield", "mission_finished",
      "run_end", "error", "gate_failure", "deploy"}
 )  # fmt: skip
-"""The session events written to ``/lan2cb/events`` (``tree`` events go to ``/lan2cb/status``)."""
+"""The session events written to ``/lan2cb/events`` and ``/log`` (``tree`` events go to
+``/lan2cb/status`` and ``/tree``)."""
 
 _SEPARATOR = "=" * 80
 _ODOM, _POSE, _STRING = (
     "nav_msgs/msg/Odometry",
     "geometry_msgs/msg/PoseStamped",
     "std_msgs/msg/String",
+)
+_SCENE_UPDATE, _TRANSFORMS, _POSES, _LOG = (
+    "foxglove_msgs/msg/SceneUpdate",
+    "foxglove_msgs/msg/FrameTransforms",
+    "foxglove_msgs/msg/PosesInFrame",
+    "foxglove_msgs/msg/Log",
 )
 _STATUS_TOPIC, _EVENTS_TOPIC = "/lan2cb/status", "/lan2cb/events"
 _ZEROS36 = [0.0] * 36
@@ -86,21 +153,24 @@ def message_definition(datatype: str) -> str:
     a line of 80 ``=`` and a ``MSG: <pkg>/<Type>`` line.
 
     Raises:
-        KeyError: ``datatype`` is not in :data:`MSG_FIELDS`.
+        KeyError: ``datatype`` (or a type it uses) is neither in :data:`MSG_FIELDS` nor a
+            ``foxglove_msgs`` type of :func:`.scene_msgs.foxglove_msg_fields`.
+        MissingExtraError: a ``foxglove_msgs`` type without ``foxglove-sdk`` or ``protobuf``.
     """
     pkg, *_, name = datatype.split("/")
     root = f"{pkg}/{name}"
+    fields = MSG_FIELDS | foxglove_msg_fields() if pkg == "foxglove_msgs" else MSG_FIELDS
     order: list[str] = []
 
     def visit(kind: str) -> None:
-        for line in MSG_FIELDS[kind].splitlines():
+        for line in fields[kind].splitlines():
             used = line.split()[0].split("[")[0]
             if "/" in used and used not in order:
                 order.append(used)
                 visit(used)
 
     visit(root)
-    parts = [MSG_FIELDS[root]] + [f"{_SEPARATOR}\nMSG: {k}\n{MSG_FIELDS[k]}" for k in order]
+    parts = [fields[root]] + [f"{_SEPARATOR}\nMSG: {k}\n{fields[k]}" for k in order]
     return "\n".join(parts) + "\n"
 
 
@@ -148,9 +218,11 @@ def export_mcap(
         The file, the number of messages per topic and the simulated duration.
 
     Raises:
-        MissingExtraError: ``mcap`` or ``mcap-ros2-support`` is not installed.
+        MissingExtraError: ``mcap``, ``mcap-ros2-support``, ``foxglove-sdk`` or ``protobuf`` is
+            not installed.
         Lan2cbError: not a run folder, a missing or unreadable ``trajectory.npz`` or
-            ``session.jsonl``, or ``out`` cannot be written (one line naming the file).
+            ``session.jsonl``, a ``mission.yaml`` that does not load or whose robots and objects
+            are not the trajectory's, or ``out`` cannot be written (one line naming the file).
 
     Example:
         summary = export_mcap("runs/C01", "c01.mcap")
@@ -160,22 +232,26 @@ def export_mcap(
     target = Path(out)
     events = _read_events(files)
     traj = _read_trajectory(files.trajectory)
+    world = _read_world(files, traj)
     _check_target(target)
     ns_of = namespace_of or _default_namespace
     spaces = [ns_of(int(rid)).strip("/") for rid in traj.robot_ids]
-    frames = _frame_messages(traj, _frame_nanos(traj, files.trajectory), spaces)
+    frame_ns = _frame_nanos(traj, files.trajectory)
     values = secret_values(known_secrets() if secrets is None else secrets)
-    texts = ((ns, topic, redact(text, values)) for ns, topic, text in _session_messages(events))
-    messages = _merged(frames, texts)
+    end = frame_ns[-1] if frame_ns else 0
+    # three streams in time order, merged; at equal times: session, scene, then the frame
+    messages = heapq.merge(_session_messages(events, values), _scene_messages(world, end, values),
+                           _frame_messages(traj, frame_ns, spaces), key=lambda m: m[0])  # fmt: skip
     counts: dict[str, int] = {}
     span: list[int] = []  # the earliest and latest log times written
     tmp = target.with_name(f".{target.name}.{os.getpid()}.partial")
     try:
         with tmp.open("xb") as stream:
             writer = writer_cls(stream)
-            schemas = {t: writer.register_msgdef(t, message_definition(t))
-                       for t in (_ODOM, _POSE, _STRING)}  # fmt: skip
+            schemas: dict[str, Any] = {}
             for ns, topic, schema, msg in messages:
+                if schema not in schemas:
+                    schemas[schema] = writer.register_msgdef(schema, message_definition(schema))
                 sequence = counts.get(topic, 0)
                 writer.write_message(topic, schemas[schema], msg, log_time=ns, publish_time=ns,
                                      sequence=sequence)  # fmt: skip
@@ -199,6 +275,7 @@ def _mcap_writer() -> Any:
         from mcap_ros2.writer import Writer
     except ImportError as exc:
         raise MissingExtraError(INSTALL_HINT) from exc
+    require_scene()
     return Writer
 
 
@@ -232,6 +309,20 @@ def _read_events(files: RunFiles) -> list[tuple[str, dict[str, Any]]]:
             raise Lan2cbError(f"{files.session}: line {n} is not a session event")
         events.append((line, event))
     return events
+
+
+def _read_world(files: RunFiles, traj: Trajectory) -> World:
+    """The run's world, from its ``mission.yaml`` (as ``lan2cb replay`` loads it), checked to
+    have the trajectory's robots and objects."""
+    world = load_mission(files.mission).world  # ValidationError: one line naming the file
+    robots, objects = [r.id for r in world.robots], [o.id for o in world.objects]
+    if sorted(robots) != sorted(traj.robot_ids) or sorted(objects) != sorted(traj.object_ids):
+        raise Lan2cbError(
+            f"{files.mission}: its robots and objects are not those of {files.trajectory.name} "
+            f"({len(robots)} and {len(objects)} against {len(traj.robot_ids)} and "
+            f"{len(traj.object_ids)}, or other ids)"
+        )
+    return world
 
 
 def _read_trajectory(path: Path) -> Trajectory:
@@ -284,10 +375,12 @@ _Message = tuple[int, str, str, dict[str, Any]]
 
 
 def _frame_messages(traj: Trajectory, frame_ns: list[int], spaces: list[str]) -> Iterator[_Message]:
-    """Each frame's robot odometry and object poses; ``spaces`` are the robots' namespaces."""
+    """Each frame's robot odometry and object poses (``spaces`` are the robots' namespaces), then
+    its scene transforms and poses."""
     odom = [f"/{ns}/odom" for ns in spaces]
     bases = [f"{ns}/base_link" for ns in spaces]
     objects = [f"/object{int(oid)}/pose" for oid in traj.object_ids]
+    robot_ids, object_ids = [int(i) for i in traj.robot_ids], [int(i) for i in traj.object_ids]
     linear, angular = _body_velocity(traj)
     for k, ns in enumerate(frame_ns):
         stamp = {"sec": ns // NANOS, "nanosec": ns % NANOS}
@@ -301,22 +394,23 @@ def _frame_messages(traj: Trajectory, frame_ns: list[int], spaces: list[str]) ->
             pose = {"position": {"x": float(x), "y": float(y), "z": 0.0},
                     "orientation": {"x": 0.0, "y": 0.0, "z": 0.0, "w": 1.0}}  # fmt: skip
             yield ns, topic, _POSE, {"header": _header(stamp), "pose": pose}
+        t = ns / NANOS
+        robots, headings, things = traj.robots[k], traj.headings[k], traj.objects[k]
+        tf = scene.transforms(robot_ids, robots, headings, object_ids, things, t)
+        yield ns, scene.TF_TOPIC, _TRANSFORMS, ros_message(tf)[1]
+        yield ns, scene.ROBOT_POSES_TOPIC, _POSES, ros_message(scene.poses(robots, headings, t))[1]
+        if object_ids:
+            yield ns, scene.OBJECT_POSES_TOPIC, _POSES, ros_message(scene.poses(things, None, t))[1]
 
 
-def _merged(
-    frames: Iterator[_Message], session: Iterator[tuple[int, str, str]]
-) -> Iterator[_Message]:
-    """The frame messages with the session's texts slotted in before the first frame later than
-    them (both streams are in time order)."""
-    pending = next(session, None)
-    for message in frames:
-        while pending is not None and pending[0] <= message[0]:
-            yield pending[0], pending[1], _STRING, {"data": pending[2]}
-            pending = next(session, None)
-        yield message
-    while pending is not None:
-        yield pending[0], pending[1], _STRING, {"data": pending[2]}
-        pending = next(session, None)
+def _scene_messages(world: World, end: int, secrets: tuple[str, ...]) -> Iterator[_Message]:
+    """``/world`` and ``/bodies`` at 0 and every :data:`SCENE_EVERY_S` up to ``end`` (ns)."""
+    every = round(SCENE_EVERY_S * NANOS)
+    for ns in range(0, max(end, 0) + 1, every):
+        t = ns / NANOS
+        for topic, message in ((scene.WORLD_TOPIC, scene.world_scene(world, t)),
+                               (scene.BODIES_TOPIC, scene.bodies_scene(world, t))):  # fmt: skip
+            yield ns, topic, _SCENE_UPDATE, redact_data(ros_message(message)[1], secrets)
 
 
 def _header(stamp: dict[str, int], frame: str = "odom") -> dict[str, Any]:
@@ -356,9 +450,11 @@ def _statuses(tree: Any) -> dict[str, str]:
     return out
 
 
-def _session_messages(events: list[tuple[str, dict[str, Any]]]) -> Iterator[tuple[int, str, str]]:
-    """(log time in ns, topic, text) of each status and run event, in log order; an event
-    without ``t`` (or with a bad one) takes the last known time."""
+def _session_messages(
+    events: list[tuple[str, dict[str, Any]]], secrets: tuple[str, ...]
+) -> Iterator[_Message]:
+    """The status, tree, event and log messages of the session, in log order, redacted; an
+    event without ``t`` (or with a bad one) takes the last known time."""
     last = 0
     for line, event in events:
         kind = event["event"]
@@ -370,9 +466,17 @@ def _session_messages(events: list[tuple[str, dict[str, Any]]]) -> Iterator[tupl
         if kind == "tree":
             status = {"t": event.get("t", last / NANOS), "why": event.get("why", ""),
                       "statuses": _statuses(event.get("tree")), "text": event.get("text", "")}  # fmt: skip
-            yield last, _STATUS_TOPIC, json.dumps(status, separators=(",", ":"))
+            text = redact(json.dumps(status, separators=(",", ":")), secrets)
+            yield last, _STATUS_TOPIC, _STRING, {"data": text}
+            tree = tree_of(event, last / NANOS)
+            if tree is not None:
+                yield last, scene.TREE_TOPIC, TREE_TYPE, tree_ros(redact_data(tree, secrets))
         else:
-            yield last, _EVENTS_TOPIC, line
+            yield last, _EVENTS_TOPIC, _STRING, {"data": redact(line, secrets)}
+            logged = log_line(event)  # every run event has one (the report's or a fallback)
+            if logged is not None:
+                log = scene.log_message(logged[0], redact(logged[1], secrets), last / NANOS)
+                yield last, scene.LOG_TOPIC, _LOG, ros_message(log)[1]
 
 
 def _metadata(
