@@ -4,7 +4,6 @@ side in bench.md and index.html, and a single model's table as before."""
 
 from __future__ import annotations
 
-import dataclasses
 import shutil
 from pathlib import Path
 from typing import Any
@@ -19,7 +18,7 @@ from lan2cb.bench.models import (
     load_models,
     models_from_data,
 )
-from lan2cb.bench.runner import Config, config_dicts, execute_jobs, plan_jobs
+from lan2cb.bench.runner import Config, config_dicts
 from lan2cb.bench.table import aggregate, model_order, render_markdown, side_by_side
 from lan2cb.errors import ValidationError
 from lan2cb.viz.index import write_index
@@ -28,7 +27,6 @@ ROOT = Path(__file__).resolve().parent.parent
 MISSIONS = ROOT / "data" / "missions"
 EXAMPLE = ROOT / "examples" / "models.yaml"
 GPT, QWEN = "openai/gpt-4.1", "ollama/qwen2.5-coder:7b"
-HAS_KEY_ENV = "api_key_env" in {f.name for f in dataclasses.fields(Config)}
 
 
 def _problems(tmp_path: Path, text: str) -> list[str]:
@@ -180,7 +178,6 @@ def test_configs_go_model_by_model_then_setting() -> None:
     ]
 
 
-@pytest.mark.skipif(not HAS_KEY_ENV, reason="the runner's Config has no api_key_env field yet")
 def test_configs_carry_the_key_variable() -> None:
     (config,) = bench_configs(
         [ModelEntry(model=GPT, api_key_env="MY_KEY")], (True,), (False,), ("tree",)
@@ -330,7 +327,12 @@ def test_a_single_model_reads_as_before() -> None:
 
 
 def test_a_bench_of_two_scripted_models(tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:
-    """Two copies of one mission's reference responses, benchmarked as two models."""
+    """Two copies of one mission's reference responses, benchmarked as two models through
+    ``lan2cb bench --models``: one table, one row group per model, side by side in index.html."""
+    from typer.testing import CliRunner
+
+    from lan2cb.cli import app
+
     mission = MISSIONS / "B03_star_hold"
     for name in ("second", "first"):
         (tmp_path / name).mkdir()
@@ -341,20 +343,20 @@ def test_a_bench_of_two_scripted_models(tmp_path: Path, monkeypatch: pytest.Monk
         encoding="utf-8",
     )
     monkeypatch.chdir(tmp_path)
-    models = load_models("models.yaml")
-    configs = bench_configs(models, (True,), (False,), ("tree",))
-    jobs = plan_jobs([mission], configs, 1, tmp_path / "out")
-    records = list(execute_jobs(jobs, workers=2))
-    assert all(r["success"] for r in records), records
-    bench = aggregate(records, models=[m.model for m in models])
-    bench["configs"] = config_dicts(configs)
-    markdown = render_markdown(bench, f"lan2cb benchmark: {describe_models(models)}")
+    result = CliRunner().invoke(app, ["bench", str(MISSIONS), "--only", "B03", "--template", "on",
+                                      "--models", "models.yaml", "--jobs", "2", "--out", "out"])  # fmt: skip
+    assert result.exit_code == 0, result.output
+    assert "with 2 models (scripted/second/reference.yaml, scripted/first/reference.yaml)" in (
+        " ".join(result.output.split())
+    )
+    markdown = (tmp_path / "out" / "bench.md").read_text()
     second, first = "scripted/second/reference.yaml", "scripted/first/reference.yaml"
     assert f"| Setting | Measure | {second} | {first} |" in markdown
     rows = _table_rows(markdown)
     assert [(r[0], r[1]) for r in rows] == [
         ("Category B", second), ("Overall", second), ("Category B", first), ("Overall", first)
     ]  # fmt: skip
-    html = write_index(tmp_path / "out", [Path(r["folder"]) for r in records], "two",
-                       markdown.split("## Runs")[0]).read_text()  # fmt: skip
+    html = (tmp_path / "out" / "index.html").read_text()
     assert f"<th>{second}</th><th>{first}</th>" in html
+    refused = CliRunner().invoke(app, ["bench", "--models", "models.yaml", "--model", "x/y"])
+    assert refused.exit_code == 2 and "drop --model" in refused.output

@@ -38,7 +38,6 @@ counted from 0, as in the project's other files.
 
 from __future__ import annotations
 
-import dataclasses
 import re
 from collections.abc import Iterable, Mapping, Sequence
 from pathlib import Path
@@ -48,7 +47,7 @@ from urllib.parse import urlsplit
 import pydantic
 from pydantic import BaseModel, ConfigDict, Field, field_validator
 
-from ..errors import Lan2cbError, LLMConfigError, Problem, ValidationError, with_field_hints
+from ..errors import LLMConfigError, Problem, ValidationError, with_field_hints
 from ..llm.factory import check_base_url
 from ..llm.models import MANUAL, parse_model_spec, resolve_api_key
 from ..world.io import problems_from_pydantic, read_yaml
@@ -361,23 +360,10 @@ def check_keys(
         raise ValidationError(problems)
 
 
-_CONFIG_FIELDS = frozenset(f.name for f in dataclasses.fields(Config))
-
-
-def _config(
-    entry: ModelEntry | None, template: bool, faithful: bool, code: str, index: int
-) -> Config:
+def _config(entry: ModelEntry | None, template: bool, faithful: bool, code: str) -> Config:
     if entry is None:
         return Config(None, template, faithful, None, code)
-    extra: dict[str, Any] = {}
-    if entry.api_key_env is not None:
-        if "api_key_env" not in _CONFIG_FIELDS:  # until the runner's Config carries it
-            raise Lan2cbError(
-                f"models[{index}].api_key_env: this lan2cb's bench cannot pass a key variable "
-                "to its runs yet: leave it out to use the preset's variable or LAN2CB_API_KEY"
-            )
-        extra["api_key_env"] = entry.api_key_env
-    return Config(entry.model, template, faithful, entry.base_url, code, **extra)
+    return Config(entry.model, template, faithful, entry.base_url, code, entry.api_key_env)
 
 
 def bench_configs(
@@ -403,7 +389,7 @@ def bench_configs(
     """
     settings = [(t, f, c) for t in templates for f in faithfuls for c in codes]
     chosen: list[ModelEntry | None] = list(models) if models else [None]
-    return [_config(entry, t, f, c, i) for i, entry in enumerate(chosen) for t, f, c in settings]
+    return [_config(entry, t, f, c) for entry in chosen for t, f, c in settings]
 
 
 def describe_models(models: Sequence[ModelEntry] | None) -> str:

@@ -30,6 +30,9 @@ class Config:
     faithful: bool = False
     base_url: str | None = None
     code: str = "tree"
+    api_key_env: str | None = None
+    """NAME of the environment variable holding the model's key (None: the preset's variable,
+    then LAN2CB_API_KEY); never the key itself. Not part of :attr:`name`."""
 
     @property
     def name(self) -> str:
@@ -124,7 +127,12 @@ def run_job(job: Job) -> dict[str, Any]:
         provider: Any = ScriptedProvider(reference)
     else:
         limit = {} if job.llm_timeout is None else {"total_timeout_s": job.llm_timeout}
-        provider = make_provider(job.config.model, base_url=job.config.base_url, **limit)
+        provider = make_provider(
+            job.config.model,
+            base_url=job.config.base_url,
+            api_key_env=job.config.api_key_env,
+            **limit,
+        )
     oracle = job.mission / "oracle.py"
     run_mission(
         mission,

@@ -25,6 +25,7 @@ from .common import (
     LLM_TIMEOUT_HELP,
     MAX_WALL_HELP,
     PACK_HELP,
+    RAY_ADDRESS,
     _out,
     _stop_signals,
     _wall_limit,
@@ -32,15 +33,18 @@ from .common import (
     check_llm_timeout,
     check_packs,
     fail_bad_input,
+    on_off_command,
 )
 
 TOGGLES: dict[str, tuple[bool, ...]] = {"on": (True,), "off": (False,), "both": (True, False)}
 """``--template`` and ``--faithful``: the settings each value benchmarks."""
 CODE_CHOICES = ("tree", "ready", "both")
+RAY_BARE = {"--ray": "local"}
+"""A bare ``--ray`` starts a local Ray instance."""
 """``--code``: a code mode of :data:`lan2cb.planner.codegen.CODE_MODES`, or both."""
 
 
-@app.command()
+@app.command(cls=on_off_command(bare=RAY_BARE, bare_match={"--ray": RAY_ADDRESS}))
 def bench(
     ctx: typer.Context,
     dataset: Annotated[Path, typer.Argument(help="Folder of mission folders.")] = Path(
@@ -57,6 +61,15 @@ def bench(
     ] = None,
     base_url: Annotated[
         str | None, typer.Option(metavar="URL", help="OpenAI-compatible server URL.")
+    ] = None,
+    models_file: Annotated[
+        Path | None,
+        typer.Option(
+            "--models",
+            metavar="FILE",
+            help="YAML file of the models to compare in one table (model, base_url, api_key_env "
+            "each; see examples/models.yaml). Not with --model or --base-url.",
+        ),
     ] = None,
     llm_timeout: Annotated[
         float,
@@ -85,7 +98,22 @@ def bench(
             "batch of ready actions, the paper) or both (to compare them).",
         ),
     ] = "tree",
-    jobs: Annotated[int, typer.Option(min=1, metavar="N", help="Runs in parallel processes.")] = 1,
+    jobs: Annotated[
+        int,
+        typer.Option(
+            min=1, metavar="N", help="Runs in parallel processes (with --ray: in flight)."
+        ),
+    ] = 1,
+    ray: Annotated[
+        str | None,
+        typer.Option(
+            "--ray",
+            metavar="ADDRESS",
+            help="Run each run as a Ray task: alone, on a new local Ray instance; auto, "
+            "ray://HOST:PORT or HOST:PORT joins a running cluster. Run folders are fetched into "
+            "--out. Needs the ray extra.",
+        ),
+    ] = None,
     out: Annotated[
         Path, typer.Option(help="Output folder (rerunning skips finished runs).")
     ] = Path("runs/bench"),
@@ -111,10 +139,16 @@ def bench(
     ] = None,
 ) -> None:
     """Benchmark missions x runs x configurations; writes bench.json, bench.md and index.html."""
-    from ..bench.runner import Config, config_dicts, discover, execute_jobs, is_done, plan_jobs
+    from ..bench.models import bench_configs, check_keys, describe_models, load_models
+    from ..bench.runner import Config, config_dicts, discover, is_done, plan_jobs
     from ..bench.table import aggregate, render_markdown
     from ..runtime.folder import RunLock
 
+    if ray is not None:
+        from ..bench.cluster import RAY_MISSING, ray_available
+
+        if not ray_available():
+            raise fail_bad_input(Lan2cbError(RAY_MISSING))
     try:
         _check_choice("--template", template, TOGGLES)
         _check_choice("--faithful", faithful, TOGGLES)
@@ -135,6 +169,12 @@ def bench(
                 "responses and calls no server"
             )
         )
+    if models_file is not None and (model is not None or base_url is not None):
+        raise fail_bad_input(
+            Lan2cbError(
+                "--models FILE names each model and its server: drop --model and --base-url"
+            )
+        )
     console = _out()
     try:
         if base_url is not None:
@@ -142,18 +182,25 @@ def bench(
         missions = discover(dataset, only=[t for o in only or [] for t in o.split(",")])
         chosen = model or None
         modes = ("tree", "ready") if code == "both" else (code,)
-        configs = [Config(chosen, t, f, base_url, c) for t in TOGGLES[template]
-                   for f in TOGGLES[faithful] for c in modes]  # fmt: skip
+        if models_file is not None:
+            entries = load_models(models_file)
+            check_keys(entries, file=str(models_file))  # before any run (each would fail alone)
+            configs = bench_configs(entries, TOGGLES[template], TOGGLES[faithful], modes)
+            label = describe_models(entries)
+        else:
+            configs = [Config(chosen, t, f, base_url, c) for t in TOGGLES[template]
+                       for f in TOGGLES[faithful] for c in modes]  # fmt: skip
+            label = chosen or "the reference responses (fixtures, not a model's score)"
         job_list = plan_jobs(missions, configs, runs, out, _wall_limit(max_wall, manual=False),
                              llm_timeout=llm_timeout, packs=tuple(check_packs(pack)))  # fmt: skip
         ctx.with_resource(RunLock(out, "benchmark"))  # one benchmark per output folder at a time
         stop = _stop_signals(ctx)
-        label = chosen or "the reference responses (fixtures, not a model's score)"
         console.print(
             f"benchmark: {plural(len(missions), 'mission')} x "
             f"{plural(len(configs), 'configuration')} x {plural(runs, 'run')} = "
             f"{plural(len(job_list), 'run')} with {label}, "
-            + ("1 at a time" if jobs == 1 else f"{jobs} in parallel"),
+            + ("1 at a time" if jobs == 1 else f"{jobs} in parallel")
+            + ("" if ray is None else f" on {_ray_where(ray)}"),
             markup=False,
         )
         skipped = sum(1 for job in job_list if is_done(job))
@@ -164,7 +211,7 @@ def bench(
         records: list[dict[str, Any]] = []
         ran: list[dict[str, Any]] = []  # on_done sees the runs made now, not the skipped ones
         with _progress(console, len(job_list)) as show:
-            for rec in execute_jobs(
+            for rec in _executor(ray)(
                 job_list, workers=jobs, max_cost=max_cost, on_done=ran.append, stop=stop
             ):
                 records.append(rec)
@@ -173,10 +220,10 @@ def bench(
         raise fail_bad_input(exc) from None
     interrupted = [r for r in records if r.get("stop_reason") == "interrupted"]
     records = [r for r in records if r.get("stop_reason") != "interrupted"]  # not done: rerun
-    table = aggregate([r for r in records if "category" in r])
+    table = aggregate([r for r in records if "category" in r], models=[c.model for c in configs])
     table["configs"] = config_dicts(configs)
     table["dataset"] = str(dataset)
-    table["reference"] = chosen is None
+    table["reference"] = all(c.model is None for c in configs)
     out.mkdir(parents=True, exist_ok=True)
     written = [out / "bench.json", out / "bench.md"]
     written[0].write_text(json.dumps(table, indent=2) + "\n", encoding="utf-8")
@@ -206,6 +253,25 @@ def bench(
     if stop.requested:
         raise typer.Exit(EXIT_INTERRUPTED)
     raise typer.Exit(EXIT_OK if ok == done == len(job_list) else EXIT_FAILED)
+
+
+def _executor(ray: str | None) -> Callable[..., Iterator[dict[str, Any]]]:
+    """What runs the jobs: local processes, or Ray tasks at the ``--ray`` address."""
+    if ray is None:
+        from ..bench.runner import execute_jobs
+
+        return execute_jobs
+    from functools import partial
+
+    from ..bench.cluster import execute_jobs_ray
+
+    return partial(execute_jobs_ray, address=ray)
+
+
+def _ray_where(ray: str) -> str:
+    from ..bench.cluster import describe
+
+    return describe(ray)
 
 
 def _either(values: Sequence[str]) -> str:

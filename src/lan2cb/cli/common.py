@@ -366,10 +366,17 @@ ADDRESS = re.compile(r"^(\[[0-9A-Fa-f:.]+\]|[\w.-]*):\d+$|^\d+$")
 """A ``--live`` value: ``HOST:PORT``, ``[IPv6]:PORT``, ``:PORT`` or ``PORT``."""
 
 
-def bare_values(args: list[str], defaults: dict[str, str]) -> list[str]:
+RAY_ADDRESS = re.compile(r"^(auto|local|ray://\S+)$|" + ADDRESS.pattern)
+"""A ``--ray`` value: ``local``, ``auto``, ``ray://HOST:PORT`` or an :data:`ADDRESS`."""
+
+
+def bare_values(
+    args: list[str], defaults: dict[str, str], values: dict[str, re.Pattern[str]] | None = None
+) -> list[str]:
     """``args`` with a value after each option of ``defaults`` given bare (its default: ``--live``
-    alone is ``--live 127.0.0.1:8765``); a value is the next argument when it looks like an
-    address (:data:`ADDRESS`). Nothing after ``--`` is changed."""
+    alone is ``--live 127.0.0.1:8765``); a value is the next argument when it looks like one:
+    it matches the option's pattern in ``values``, by default an address (:data:`ADDRESS`).
+    Nothing after ``--`` is changed."""
     out: list[str] = []
     for i, arg in enumerate(args):
         if arg == "--":
@@ -378,7 +385,7 @@ def bare_values(args: list[str], defaults: dict[str, str]) -> list[str]:
         out.append(arg)
         if arg in defaults:
             nxt = args[i + 1] if i + 1 < len(args) else None
-            if nxt is None or not ADDRESS.match(nxt):
+            if nxt is None or not (values or {}).get(arg, ADDRESS).match(nxt):
                 out.append(defaults[arg])
     return out
 
@@ -392,21 +399,32 @@ class OldSpellings(TyperCommand):
     on_off: ClassVar[tuple[str, ...]] = ()
     bare: ClassVar[dict[str, str]] = {}
     """Options whose value may be left out, with the value then (:func:`bare_values`)."""
+    bare_match: ClassVar[dict[str, re.Pattern[str]]] = {}
+    """What a value of a :attr:`bare` option looks like, if not an address (:func:`bare_values`)."""
 
     def parse_args(self, ctx: Any, args: list[str]) -> list[str]:
         def note(line: str) -> None:
             if not ctx.resilient_parsing:
                 _err().print(line, markup=False)
 
-        args = bare_values(list(args), self.bare)
+        args = bare_values(list(args), self.bare, self.bare_match)
         return super().parse_args(ctx, new_spellings(args, self.on_off, note))
 
 
-def on_off_command(*options: str, bare: dict[str, str] | None = None) -> type[TyperCommand]:
+def on_off_command(
+    *options: str,
+    bare: dict[str, str] | None = None,
+    bare_match: dict[str, re.Pattern[str]] | None = None,
+) -> type[TyperCommand]:
     """The command class (``@app.command(cls=...)``) for a command with these ``on|off``
     options whose old flag spellings still work (:class:`OldSpellings`) and the options of
-    ``bare`` whose value may be left out."""
-    return type("OnOffCommand", (OldSpellings,), {"on_off": tuple(options), "bare": bare or {}})
+    ``bare`` whose value may be left out (``bare_match``: what their values look like, if not
+    an address)."""
+    return type(
+        "OnOffCommand",
+        (OldSpellings,),
+        {"on_off": tuple(options), "bare": bare or {}, "bare_match": bare_match or {}},
+    )
 
 
 LIVE_DEFAULT = "127.0.0.1:8765"
