@@ -182,6 +182,20 @@ def test_a_rerun_on_ray_skips_the_finished_runs(benches: dict[str, Path], cluste
     assert any(line.startswith("skipped 2 finished runs") for line in lines), lines
 
 
+def test_doctor_checks_every_node_of_the_cluster(cluster: Any) -> None:
+    """``lan2cb doctor --ray ADDRESS``: one line per node with CPUs (the two workers; the head
+    has none), each from a sandbox worker started on that node, as the local doctor sees it."""
+    from lan2cb.sandbox.doctor import layers, machine_offers, worker_report
+
+    result = runner.invoke(app, ["doctor", "--ray", cluster.address])
+    assert result.exit_code == 0, result.output
+    lines = result.output.strip().splitlines()
+    assert len(lines) == 2 and len({line.split()[1] for line in lines}) == 2, lines
+    local = ", ".join(f"{x.name} {x.status}" for x in layers(worker_report(), machine_offers()))
+    for line in lines:
+        assert line.startswith("node ") and line.split(": ", 1)[1].startswith(local), (line, local)
+
+
 def _running_on(node: Any) -> bool:
     """Whether a run's task is running on ``node`` (a worker process of its raylet whose title
     is the task's)."""

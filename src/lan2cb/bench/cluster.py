@@ -286,3 +286,54 @@ def execute_jobs_ray(
             for ref in pending:  # the generator was closed early: nothing keeps running
                 with contextlib.suppress(Exception):
                     ray.cancel(ref, force=True)
+
+
+# -- lan2cb doctor --ray ----------------------------------------------------------------------
+
+
+def _node_doctor() -> tuple[str, list[tuple[str, str]], int]:
+    """On a node: its host name, each protection's (name, status) for a real sandbox worker
+    started there, and the number of the worker's warnings."""
+    import socket
+
+    from ..sandbox.doctor import layers, machine_offers, worker_report
+
+    report = worker_report()
+    found = [(layer.name, layer.status) for layer in layers(report, machine_offers())]
+    return socket.gethostname(), found, len(report.get("warnings") or ())
+
+
+def doctor_nodes(address: str) -> list[str]:
+    """``lan2cb doctor --ray ADDRESS``: one line per alive Ray node with CPUs, the sandbox's
+    protections a worker started on that node has (``node 3f2a91c0 (host): seccomp active,
+    landlock active, ...``), or why the check failed there.
+
+    Raises:
+        Lan2cbError: Ray is missing, or the cluster cannot be reached (one line).
+    """
+    if not ray_available():
+        raise Lan2cbError(RAY_MISSING.replace("--ray needs", "doctor --ray needs"))
+    import ray
+    from ray.util.scheduling_strategies import NodeAffinitySchedulingStrategy
+
+    with connected(address):
+        nodes = [n for n in ray.nodes() if n.get("Alive") and n.get("Resources", {}).get("CPU")]
+        check = ray.remote(num_cpus=1, max_retries=0)(_node_doctor)
+        refs = {
+            n["NodeID"]: check.options(
+                scheduling_strategy=NodeAffinitySchedulingStrategy(n["NodeID"], soft=False)
+            ).remote()
+            for n in nodes
+        }
+        lines = []
+        for node_id, ref in refs.items():
+            try:
+                host, found, warnings = ray.get(ref, timeout=300)
+            except Exception as exc:  # a node that cannot start a worker: its line says why
+                lines.append(f"node {node_id[:8]}: the check failed: {type(exc).__name__}: "
+                             f"{str(exc).splitlines()[0][:200] if str(exc) else ''}")  # fmt: skip
+                continue
+            layers_text = ", ".join(f"{name} {status}" for name, status in found)
+            extra = f"; {warnings} warning{'s' if warnings != 1 else ''}" if warnings else ""
+            lines.append(f"node {node_id[:8]} ({host}): {layers_text}{extra}")
+        return lines or ["no alive Ray node with CPUs"]

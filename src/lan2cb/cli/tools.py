@@ -167,12 +167,32 @@ def demo(
 
 
 @app.command()
-def doctor() -> None:
+def doctor(
+    ray: Annotated[
+        str | None,
+        typer.Option(
+            "--ray",
+            metavar="ADDRESS",
+            help="Check every node of the Ray cluster at ADDRESS (auto, ray://HOST:PORT or "
+            "HOST:PORT; local: a new local instance) instead: one line per node (needs the ray "
+            "extra).",
+        ),
+    ] = None,
+) -> None:
     """Show which sandbox protections this machine offers and which the worker has, one line
-    each (from a real worker's hardening report)."""
+    each (from a real worker's hardening report); with --ray, one line per cluster node."""
     from ..sandbox import SandboxError
     from ..sandbox.doctor import doctor_lines
 
+    if ray is not None:
+        from ..bench.cluster import doctor_nodes
+
+        try:
+            for line in doctor_nodes(ray):
+                _out().print(line, markup=False)
+        except Lan2cbError as exc:
+            raise fail_bad_input(exc) from None
+        return
     try:
         lines = doctor_lines()
     except SandboxError as exc:
