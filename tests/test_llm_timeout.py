@@ -300,7 +300,9 @@ def test_bench_passes_the_limit_to_each_run(
     assert job.llm_timeout == 7.5
     with pytest.raises(LLMConfigError):
         run_job(job)
-    assert seen == [{"model": "openai/gpt-4.1", "base_url": None, "total_timeout_s": 7.5}]
+    assert seen == [
+        {"model": "openai/gpt-4.1", "base_url": None, "api_key_env": None, "total_timeout_s": 7.5}
+    ]
     [default] = plan_jobs(missions, [Config("openai/gpt-4.1", True)], 1, tmp_path)
     assert default.llm_timeout is None
 
