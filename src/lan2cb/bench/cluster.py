@@ -35,7 +35,7 @@ from typing import Any
 
 from ..errors import Lan2cbError
 from ..runtime.stopping import StopRequest
-from .runner import STOP_GRACE_S, Job, is_done, run_job, summary
+from .runner import STOP_GRACE_S, Job, failed_record, run_job, split_done, summary
 
 RAY_RETRIES = 3
 """How many times Ray runs a task again after a system failure (its node or worker died)."""
@@ -174,13 +174,6 @@ def run_on_node(job: Job, mission_files: bytes, submitted: float) -> dict[str, A
 # -- the driver -------------------------------------------------------------------------------
 
 
-def _record(job: Job, verdict: str, stop_reason: str, **extra: Any) -> dict[str, Any]:
-    """The record of a run that did not end with a result (as the local path's error records)."""
-    return {"mission": job.mission.name, "config": job.config.name, "run": job.run,
-            "success": False, "verdict": verdict, "error": True, "cost_usd": 0.0,
-            "folder": str(job.out), "stop_reason": stop_reason} | extra  # fmt: skip
-
-
 def _finish(job: Job, result: dict[str, Any]) -> dict[str, Any]:
     """Unpack a task's run folder at ``job.out`` and return the run's record (its summary, or an
     error record), with ``node``, ``wait_s`` and ``run_s``."""
@@ -194,7 +187,9 @@ def _finish(job: Job, result: dict[str, Any]) -> dict[str, Any]:
         "run_s": round(result["end"] - result["start"], 3),
     }
     if result.get("error") is not None or not (job.out / "result.json").is_file():
-        return _record(job, result.get("error") or "the run wrote no result", "error") | timing
+        return (
+            failed_record(job, result.get("error") or "the run wrote no result", "error") | timing
+        )
     return summary(job) | timing
 
 
@@ -218,15 +213,9 @@ def execute_jobs_ray(
 
     A task Ray could not finish for a cluster reason (after ``retries`` new attempts) is an
     infrastructure failure: its record has ``infra`` True and says so in its verdict."""
-    spent = 0.0
-    todo: list[Job] = []
-    for job in jobs:
-        if is_done(job):
-            rec = summary(job)
-            spent += rec["cost_usd"] or 0.0
-            yield rec
-        else:
-            todo.append(job)
+    finished, todo = split_done(jobs)
+    spent = sum(rec["cost_usd"] or 0.0 for rec in finished)
+    yield from finished
     if not todo:
         return
     import ray
@@ -264,15 +253,15 @@ def execute_jobs_ray(
                     try:
                         result = ray.get(ref)
                     except TaskCancelledError:
-                        rec = _record(job, "cancelled", "interrupted")
+                        rec = failed_record(job, "cancelled", "interrupted")
                     except RayTaskError as exc:  # an exception of the run itself: not retried
                         cause = exc.cause if exc.cause is not None else exc
-                        rec = _record(job, f"{type(cause).__name__}: {cause}", "error")
+                        rec = failed_record(job, f"{type(cause).__name__}: {cause}", "error")
                     except RayError as exc:  # the cluster's fault, even after the retries
                         if stopped_at is not None:  # a forced cancel ends the worker
-                            rec = _record(job, "cancelled", "interrupted")
+                            rec = failed_record(job, "cancelled", "interrupted")
                         else:
-                            rec = _record(job, f"infrastructure failure (not the mission's): "
+                            rec = failed_record(job, f"infrastructure failure (not the mission's): "
                                           f"{type(exc).__name__}: {exc}", "infra", infra=True)  # fmt: skip
                     else:
                         rec = _finish(job, result)

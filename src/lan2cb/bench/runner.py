@@ -182,6 +182,25 @@ def summary(job: Job) -> dict[str, Any]:
     }
 
 
+def split_done(jobs: list[Job]) -> tuple[list[dict[str, Any]], list[Job]]:
+    """The summaries of the jobs already done (a rerun skips them) and the jobs still to run."""
+    finished, todo = [], []
+    for job in jobs:
+        if is_done(job):
+            finished.append(summary(job))
+        else:
+            todo.append(job)
+    return finished, todo
+
+
+def failed_record(job: Job, verdict: str, stop_reason: str, **extra: Any) -> dict[str, Any]:
+    """The record of a run that did not end with a result of its own (an error, an interrupted
+    or cancelled run, an infrastructure failure)."""
+    return {"mission": job.mission.name, "config": job.config.name, "run": job.run,
+            "success": False, "verdict": verdict, "error": True, "cost_usd": 0.0,
+            "folder": str(job.out), "stop_reason": stop_reason} | extra  # fmt: skip
+
+
 def execute_jobs(
     jobs: list[Job],
     *,
@@ -198,15 +217,9 @@ def execute_jobs(
 
     The worker processes run in their own process group, so a terminal's Ctrl-C reaches them only
     through this function, once."""
-    spent = 0.0
-    todo = []
-    for job in jobs:
-        if is_done(job):
-            rec = summary(job)
-            spent += rec["cost_usd"] or 0.0
-            yield rec
-        else:
-            todo.append(job)
+    finished, todo = split_done(jobs)
+    spent = sum(rec["cost_usd"] or 0.0 for rec in finished)
+    yield from finished
     if not todo:
         return
     n = max(1, workers)
@@ -232,10 +245,8 @@ def execute_jobs(
                 try:
                     rec = future.result()
                 except (Lan2cbError, BrokenProcessPool) as exc:
-                    rec = {"mission": job.mission.name, "config": job.config.name, "run": job.run,
-                           "success": False, "verdict": str(exc) or type(exc).__name__,
-                           "error": True, "cost_usd": 0.0, "folder": str(job.out),
-                           "stop_reason": "interrupted" if stopped_at is not None else "error"}  # fmt: skip
+                    rec = failed_record(job, str(exc) or type(exc).__name__,
+                                        "interrupted" if stopped_at is not None else "error")  # fmt: skip
                 spent += rec.get("cost_usd") or 0.0
                 if on_done is not None:
                     on_done(rec)
